@@ -1,0 +1,351 @@
+//! Discretisation (paper section 2.2, `model.md`): every edge of G is cut into
+//! s = max(1, round(d / δ)) equal segments; the s - 1 inner points are virtual nodes.
+//!
+//! Node numbering of the generalised graph V' = V ∪ U: task nodes keep their indices
+//! 0..N; the virtual nodes of edge e follow in edge order, from its end `a` towards `b`.
+
+use crate::{Error, Topology};
+
+/// Compact undirected adjacency (CSR) of a graph with nodes 0..n.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Adjacency {
+    offsets: Vec<u32>,
+    targets: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Builds the adjacency from undirected pairs; repeated pairs are kept once.
+    /// Pairs must name nodes below `n` and not be loops (callers validate first).
+    pub fn from_edges(n: usize, edges: &[(u32, u32)]) -> Self {
+        let mut deg = vec![0u32; n + 1];
+        for &(a, b) in edges {
+            deg[a as usize] += 1;
+            deg[b as usize] += 1;
+        }
+        let mut offsets = vec![0u32; n + 1];
+        for i in 0..n {
+            offsets[i + 1] = offsets[i] + deg[i];
+        }
+        let mut fill = offsets.clone();
+        let mut targets = vec![0u32; offsets[n] as usize];
+        for &(a, b) in edges {
+            targets[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            targets[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        // Sorted rows make `contains` a binary search and the layout canonical.
+        let mut out_targets = Vec::with_capacity(targets.len());
+        let mut out_offsets = vec![0u32; n + 1];
+        for i in 0..n {
+            let row = &mut targets[offsets[i] as usize..offsets[i + 1] as usize];
+            row.sort_unstable();
+            let start = out_targets.len();
+            for &t in row.iter() {
+                if out_targets.len() == start || *out_targets.last().unwrap() != t {
+                    out_targets.push(t);
+                }
+            }
+            out_offsets[i + 1] = out_targets.len() as u32;
+        }
+        Adjacency {
+            offsets: out_offsets,
+            targets: out_targets,
+        }
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Neighbours of `v`, sorted.
+    #[inline]
+    pub fn neighbours(&self, v: u32) -> &[u32] {
+        &self.targets[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize]
+    }
+
+    #[inline]
+    pub fn contains(&self, a: u32, b: u32) -> bool {
+        (a as usize) < self.node_count() && self.neighbours(a).binary_search(&b).is_ok()
+    }
+
+    /// Each undirected pair once, as (smaller, larger), in order.
+    pub fn pairs(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::with_capacity(self.targets.len() / 2);
+        for a in 0..self.node_count() as u32 {
+            for &b in self.neighbours(a) {
+                if a < b {
+                    out.push((a, b));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// One edge of G after discretisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscreteEdge {
+    pub a: u32,
+    pub b: u32,
+    /// Length in metres.
+    pub length: f64,
+    /// Number of segments s >= 1; flying the edge takes this many steps.
+    pub segments: u32,
+    /// Index of the first virtual node (next to `a`); the edge has `segments - 1` of them.
+    pub first_virtual: u32,
+}
+
+impl DiscreteEdge {
+    /// The generalised node `offset` segments along the edge from end `from`
+    /// (`offset` 0 is `from`, `segments` is the other end).
+    #[inline]
+    pub fn node_at(&self, from: u32, offset: u32) -> u32 {
+        debug_assert!(offset <= self.segments && (from == self.a || from == self.b));
+        if offset == 0 {
+            from
+        } else if offset == self.segments {
+            self.other(from)
+        } else if from == self.a {
+            self.first_virtual + offset - 1
+        } else {
+            self.first_virtual + (self.segments - offset) - 1
+        }
+    }
+
+    #[inline]
+    pub fn other(&self, end: u32) -> u32 {
+        if end == self.a { self.b } else { self.a }
+    }
+}
+
+/// A move a UAV standing on a task node can decide: fly edge `edge` to task node `to`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arc {
+    pub to: u32,
+    pub edge: u32,
+    pub length: f64,
+    pub segments: u32,
+}
+
+/// The generalised graph V' with positions, its CSR adjacency, and for each task node its
+/// task neighbours (the decisions of the planners).
+#[derive(Debug, Clone)]
+pub struct Discretised {
+    task_count: usize,
+    segment_length: f64,
+    positions: Vec<[f64; 2]>,
+    adjacency: Adjacency,
+    edges: Vec<DiscreteEdge>,
+    arc_offsets: Vec<u32>,
+    arcs: Vec<Arc>,
+    virtual_edge: Vec<u32>,
+}
+
+/// s = max(1, round(d / δ)).
+pub fn segment_count(length: f64, segment_length: f64) -> u64 {
+    ((length / segment_length).round() as u64).max(1)
+}
+
+impl Discretised {
+    /// Cuts every edge of `topology` into equal segments of about `segment_length` metres.
+    pub fn new(topology: &Topology, segment_length: f64) -> Result<Self, Error> {
+        if !(segment_length.is_finite() && segment_length > 0.0) {
+            return Err(Error::BadSegmentLength(segment_length));
+        }
+        let n = topology.node_count();
+        let mut positions: Vec<[f64; 2]> = topology.nodes().iter().map(|v| [v.x, v.y]).collect();
+        let mut edges = Vec::with_capacity(topology.edges().len());
+        let mut pairs = Vec::new();
+        let mut virtual_edge = Vec::new();
+        let mut next = n as u64;
+        for (ei, e) in topology.edges().iter().enumerate() {
+            let s = segment_count(e.length, segment_length);
+            if next + s > u32::MAX as u64 / 2 {
+                return Err(Error::TooManySegments {
+                    segment_length,
+                    total: next + s,
+                });
+            }
+            let s = s as u32;
+            let first = next as u32;
+            let (pa, pb) = (positions[e.a], positions[e.b]);
+            for t in 1..s {
+                let f = t as f64 / s as f64;
+                positions.push([pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1])]);
+                virtual_edge.push(ei as u32);
+            }
+            let de = DiscreteEdge {
+                a: e.a as u32,
+                b: e.b as u32,
+                length: e.length,
+                segments: s,
+                first_virtual: first,
+            };
+            let mut prev = de.a;
+            for t in 1..=s {
+                let cur = de.node_at(de.a, t);
+                pairs.push((prev, cur));
+                prev = cur;
+            }
+            edges.push(de);
+            next += (s - 1) as u64;
+        }
+        let total = next as usize;
+        let adjacency = Adjacency::from_edges(total, &pairs);
+        let mut per_node: Vec<Vec<Arc>> = vec![Vec::new(); n];
+        for (ei, e) in edges.iter().enumerate() {
+            for (from, to) in [(e.a, e.b), (e.b, e.a)] {
+                per_node[from as usize].push(Arc {
+                    to,
+                    edge: ei as u32,
+                    length: e.length,
+                    segments: e.segments,
+                });
+            }
+        }
+        let mut arc_offsets = Vec::with_capacity(n + 1);
+        let mut arcs = Vec::with_capacity(edges.len() * 2);
+        arc_offsets.push(0);
+        for mut row in per_node {
+            row.sort_by_key(|a| a.to);
+            arcs.extend(row);
+            arc_offsets.push(arcs.len() as u32);
+        }
+        Ok(Discretised {
+            task_count: n,
+            segment_length,
+            positions,
+            adjacency,
+            edges,
+            arc_offsets,
+            arcs,
+            virtual_edge,
+        })
+    }
+
+    /// |V|: task nodes are 0..task_count.
+    pub fn task_count(&self) -> usize {
+        self.task_count
+    }
+
+    /// |V'| = |V| + |U|.
+    pub fn node_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn segment_length(&self) -> f64 {
+        self.segment_length
+    }
+
+    #[inline]
+    pub fn is_task(&self, v: u32) -> bool {
+        (v as usize) < self.task_count
+    }
+
+    pub fn position(&self, v: u32) -> [f64; 2] {
+        self.positions[v as usize]
+    }
+
+    pub fn positions(&self) -> &[[f64; 2]] {
+        &self.positions
+    }
+
+    /// CSR adjacency of the generalised graph.
+    pub fn adjacency(&self) -> &Adjacency {
+        &self.adjacency
+    }
+
+    /// The discretised edges of G, in the topology's edge order.
+    pub fn edges(&self) -> &[DiscreteEdge] {
+        &self.edges
+    }
+
+    #[inline]
+    pub fn edge(&self, e: u32) -> &DiscreteEdge {
+        &self.edges[e as usize]
+    }
+
+    /// The edge a virtual node lies on.
+    pub fn edge_of_virtual(&self, v: u32) -> Option<u32> {
+        (v as usize)
+            .checked_sub(self.task_count)
+            .map(|i| self.virtual_edge[i])
+    }
+
+    /// Task neighbours of task node `i`, sorted by target.
+    #[inline]
+    pub fn arcs(&self, i: u32) -> &[Arc] {
+        &self.arcs[self.arc_offsets[i as usize] as usize..self.arc_offsets[i as usize + 1] as usize]
+    }
+
+    /// Index of the first arc of task node `i` in the flat arc list (for per-arc tables).
+    #[inline]
+    pub fn arc_offset(&self, i: u32) -> usize {
+        self.arc_offsets[i as usize] as usize
+    }
+
+    /// Total number of arcs (2 per edge of G).
+    pub fn arc_count(&self) -> usize {
+        self.arcs.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{EdgeInput, Node};
+
+    fn line() -> Topology {
+        let nodes = vec![
+            Node { id: "a".into(), x: 0.0, y: 0.0 },
+            Node { id: "b".into(), x: 100.0, y: 0.0 },
+            Node { id: "c".into(), x: 100.0, y: 30.0 },
+        ];
+        let e = |a, b| EdgeInput { a, b, length: None };
+        Topology::new(nodes, &[e(0, 1), e(1, 2)]).unwrap()
+    }
+
+    #[test]
+    fn segments_round_and_never_vanish() {
+        let d = Discretised::new(&line(), 40.0).unwrap();
+        // 100 / 40 = 2.5 rounds to 3; 30 / 40 rounds to 1 but at least 1.
+        assert_eq!(d.edges()[0].segments, 3);
+        assert_eq!(d.edges()[1].segments, 1);
+        assert_eq!(d.node_count(), 3 + 2);
+        assert!((d.position(3)[0] - 100.0 / 3.0).abs() < 1e-12);
+        assert!(d.adjacency().contains(0, 3));
+        assert!(d.adjacency().contains(3, 4));
+        assert!(d.adjacency().contains(4, 1));
+        assert!(d.adjacency().contains(1, 2));
+        assert!(!d.adjacency().contains(0, 1));
+        assert_eq!(d.adjacency().pairs().len(), 4);
+    }
+
+    #[test]
+    fn node_at_walks_both_ways() {
+        let d = Discretised::new(&line(), 40.0).unwrap();
+        let e = d.edges()[0];
+        let fwd: Vec<u32> = (0..=3).map(|t| e.node_at(0, t)).collect();
+        let back: Vec<u32> = (0..=3).map(|t| e.node_at(1, t)).collect();
+        assert_eq!(fwd, vec![0, 3, 4, 1]);
+        assert_eq!(back, vec![1, 4, 3, 0]);
+        assert_eq!(d.edge_of_virtual(4), Some(0));
+        assert_eq!(d.edge_of_virtual(1), None);
+    }
+
+    #[test]
+    fn arcs_list_task_neighbours() {
+        let d = Discretised::new(&line(), 40.0).unwrap();
+        let arcs: Vec<u32> = d.arcs(1).iter().map(|a| a.to).collect();
+        assert_eq!(arcs, vec![0, 2]);
+        assert_eq!(d.arcs(0)[0].segments, 3);
+        assert_eq!(d.arc_count(), 4);
+    }
+
+    #[test]
+    fn bad_segment_length_is_refused() {
+        assert!(Discretised::new(&line(), 0.0).is_err());
+        assert!(Discretised::new(&line(), f64::NAN).is_err());
+    }
+}

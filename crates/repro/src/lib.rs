@@ -1,0 +1,1 @@
+//! omaco-repro
