@@ -1,1 +1,32 @@
-pub mod x {}
+//! # omaco-model
+//!
+//! The model of the paper's section 2 as `shared/spec/model.md` reads it:
+//!
+//! - [`Scenario`] (read from TOML by [`scenario::file`]) and [`Problem`], the scenario with
+//!   its discretised graph;
+//! - [`Instance`]: what checking and evaluating need, buildable from a plan file alone;
+//! - [`Plan`]: one node sequence of length K per UAV;
+//! - [`check`]: constraints (2)-(6) with step and UAV, and edge swaps;
+//! - [`Evaluator`] / [`evaluate`]: periods, J1 (both readings), entropies, J2, J in
+//!   O(K·M + visits), no per-step waiting-time arrays;
+//! - [`dense`]: the literal, term-by-term evaluation with dense faer matrices, the oracle;
+//! - [`planfile`]: the `omaco-plan/1` JSON file.
+//!
+//! No randomness and no global state here.
+
+mod check;
+pub mod dense;
+mod error;
+mod eval;
+mod instance;
+mod plan;
+pub mod planfile;
+pub mod scenario;
+
+pub use check::{Constraint, Report, Swap, Violation, check};
+pub use error::Error;
+pub use eval::{Costs, Evaluation, Evaluator, NodeStats, costs, evaluate};
+pub use instance::{CostSettings, Instance, Reading};
+pub use plan::Plan;
+pub use planfile::{PlanFile, PlannerInfo};
+pub use scenario::{Problem, Scenario, SolverTable};

@@ -1,0 +1,276 @@
+//! The constraint checker: every plan, from any planner or any file, must pass it.
+//!
+//! Constraints (1) and (7) hold by construction in this representation: x and f are
+//! derived from the paths, never stored. (8) is the soft bound that J1 measures. The
+//! checker reports (2)-(6) with step and UAV, and edge swaps beside them (`model.md`).
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Instance, Plan};
+
+/// A constraint of the model, by its number in the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Constraint {
+    /// (2) at most one UAV on a generalised node at a step.
+    OneUavPerNode,
+    /// (3) every task node visited at least once.
+    Coverage,
+    /// (4) one position per UAV per step (path length, node index).
+    OnePosition,
+    /// (5) start at S_m, a task node.
+    Start,
+    /// (6) no stay, adjacent moves, no turn on a virtual node.
+    Motion,
+}
+
+impl Constraint {
+    pub fn number(self) -> &'static str {
+        match self {
+            Constraint::OneUavPerNode => "2",
+            Constraint::Coverage => "3",
+            Constraint::OnePosition => "4",
+            Constraint::Start => "5",
+            Constraint::Motion => "6",
+        }
+    }
+
+    pub fn from_number(s: &str) -> Option<Self> {
+        Some(match s {
+            "2" => Constraint::OneUavPerNode,
+            "3" => Constraint::Coverage,
+            "4" => Constraint::OnePosition,
+            "5" => Constraint::Start,
+            "6" => Constraint::Motion,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Constraint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.number())
+    }
+}
+
+impl Serialize for Constraint {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.number())
+    }
+}
+
+impl<'de> Deserialize<'de> for Constraint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Constraint::from_number(&s)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown constraint {s:?}")))
+    }
+}
+
+/// One broken constraint. `step` is 1-based, `uav` 1-based as in the plan file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Violation {
+    pub constraint: Constraint,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uav: Option<usize>,
+    pub detail: String,
+}
+
+/// Two UAVs crossing one segment in opposite directions between `step` and `step + 1`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Swap {
+    pub step: usize,
+    pub uavs: [usize; 2],
+    pub nodes: [u32; 2],
+}
+
+/// What the checker found.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Report {
+    pub violations: Vec<Violation>,
+    pub swaps: Vec<Swap>,
+}
+
+impl Report {
+    /// True when (1)-(7) hold (swaps are reported, not counted here).
+    pub fn is_feasible(&self) -> bool {
+        self.violations.is_empty()
+    }
+
+    pub fn count(&self, c: Constraint) -> usize {
+        self.violations.iter().filter(|v| v.constraint == c).count()
+    }
+}
+
+/// Checks a plan against constraints (2)-(6) of the instance, and counts swaps.
+/// O(K·M) time; never panics, whatever the plan holds.
+pub fn check(instance: &Instance, plan: &Plan) -> Report {
+    let mut violations = Vec::new();
+    let mut swaps = Vec::new();
+    let k = instance.horizon;
+    let n = instance.node_count();
+    let m_count = plan.paths.len();
+    let mut push = |c, step, uav, detail: String| {
+        violations.push(Violation {
+            constraint: c,
+            step,
+            uav,
+            detail,
+        })
+    };
+    if m_count != instance.uav_count() {
+        push(
+            Constraint::OnePosition,
+            None,
+            None,
+            format!(
+                "plan has {m_count} UAV paths; the instance has {} UAVs",
+                instance.uav_count()
+            ),
+        );
+    }
+    for (m, p) in plan.paths.iter().enumerate() {
+        if p.len() != k {
+            push(
+                Constraint::OnePosition,
+                None,
+                Some(m + 1),
+                format!("path has {} positions; the horizon is {k} steps", p.len()),
+            );
+        }
+        for (k0, &v) in p.iter().enumerate() {
+            if v as usize >= n {
+                push(
+                    Constraint::OnePosition,
+                    Some(k0 + 1),
+                    Some(m + 1),
+                    format!("node {v} does not exist ({n} nodes)"),
+                );
+            }
+        }
+        if let Some(&s) = instance.starts.get(m) {
+            if !instance.is_task(s) {
+                push(
+                    Constraint::Start,
+                    Some(1),
+                    Some(m + 1),
+                    format!("start {s} is not a task node"),
+                );
+            }
+            match p.first() {
+                Some(&v) if v != s => push(
+                    Constraint::Start,
+                    Some(1),
+                    Some(m + 1),
+                    format!("starts at node {v}, not at its start {s}"),
+                ),
+                _ => {}
+            }
+        }
+        let valid = |v: u32| (v as usize) < n;
+        for k0 in 1..p.len() {
+            let (a, b) = (p[k0 - 1], p[k0]);
+            if !valid(a) || !valid(b) {
+                continue;
+            }
+            if a == b {
+                push(
+                    Constraint::Motion,
+                    Some(k0 + 1),
+                    Some(m + 1),
+                    format!("stays at node {a}"),
+                );
+            } else if !instance.adjacency.contains(a, b) {
+                push(
+                    Constraint::Motion,
+                    Some(k0 + 1),
+                    Some(m + 1),
+                    format!("jumps from node {a} to node {b}, which are not adjacent"),
+                );
+            } else if k0 >= 2 && !instance.is_task(a) && p[k0 - 2] == b {
+                push(
+                    Constraint::Motion,
+                    Some(k0 + 1),
+                    Some(m + 1),
+                    format!("turns back on virtual node {a} towards node {b}"),
+                );
+            }
+        }
+    }
+
+    // (2) and swaps, step by step, with stamp arrays instead of pairwise comparisons.
+    let steps = plan.paths.iter().map(Vec::len).min().unwrap_or(0);
+    let mut stamp = vec![u32::MAX; n];
+    let mut who = vec![0usize; n];
+    let mut dep_stamp = vec![u32::MAX; n];
+    let mut dep_to = vec![0u32; n];
+    let mut dep_who = vec![0usize; n];
+    let mut covered = vec![false; instance.task_count];
+    for k0 in 0..steps {
+        for (m, p) in plan.paths.iter().enumerate() {
+            let v = p[k0];
+            if v as usize >= n {
+                continue;
+            }
+            if instance.is_task(v) {
+                covered[v as usize] = true;
+            }
+            if stamp[v as usize] == k0 as u32 {
+                let other = who[v as usize];
+                let shared_base = k0 == 0
+                    && instance.starts.get(m) == Some(&v)
+                    && instance.starts.get(other) == Some(&v);
+                if !shared_base {
+                    push(
+                        Constraint::OneUavPerNode,
+                        Some(k0 + 1),
+                        Some(m + 1),
+                        format!("UAVs {} and {} are both at node {v}", other + 1, m + 1),
+                    );
+                }
+            } else {
+                stamp[v as usize] = k0 as u32;
+                who[v as usize] = m;
+            }
+        }
+        if k0 + 1 < steps {
+            for (m, p) in plan.paths.iter().enumerate() {
+                let (a, b) = (p[k0], p[k0 + 1]);
+                if a as usize >= n || b as usize >= n || a == b {
+                    continue;
+                }
+                dep_stamp[a as usize] = k0 as u32;
+                dep_to[a as usize] = b;
+                dep_who[a as usize] = m;
+            }
+            for (m, p) in plan.paths.iter().enumerate() {
+                let (a, b) = (p[k0], p[k0 + 1]);
+                if a as usize >= n || b as usize >= n || a == b || a > b {
+                    continue;
+                }
+                if dep_stamp[b as usize] == k0 as u32 && dep_to[b as usize] == a {
+                    swaps.push(Swap {
+                        step: k0 + 1,
+                        uavs: [m + 1, dep_who[b as usize] + 1],
+                        nodes: [a, b],
+                    });
+                }
+            }
+        }
+    }
+    for (i, c) in covered.iter().enumerate() {
+        if !c {
+            let label = instance.labels.get(i).map(String::as_str).unwrap_or("?");
+            violations.push(Violation {
+                constraint: Constraint::Coverage,
+                step: None,
+                uav: None,
+                detail: format!("task node {i} ({label}) is never visited"),
+            });
+        }
+    }
+    Report { violations, swaps }
+}

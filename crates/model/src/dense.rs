@@ -1,0 +1,1 @@
+//! PLACEHOLDER: the dense oracle is being written.

@@ -1,0 +1,283 @@
+//! The evaluator of waiting times, periods, J1, entropies, J2 and J, in O(K·M + visits).
+//!
+//! Waiting times are never stored per step: a node's period at a visit is the time since
+//! its last visit (or since k = 1), which is what (7) and (9) give when unrolled. The
+//! literal, term-by-term form of (1)-(16) is [`crate::dense`], kept as the test oracle.
+
+use crate::{Instance, Plan, Reading};
+
+const NEVER: u32 = u32::MAX;
+
+/// The costs of (12), (15) and (16).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Costs {
+    pub j1: f64,
+    /// +infinity when the minimum entropy is 0.
+    pub j2: f64,
+    /// +infinity when J2 is (and w < 1).
+    pub j: f64,
+    pub min_entropy: f64,
+}
+
+impl Costs {
+    /// J = w J1 + (1 - w) J2, with w = 1 meaning J1 alone even when J2 is infinite.
+    pub fn combine(j1: f64, min_entropy: f64, weight: f64) -> Costs {
+        let j2 = if min_entropy > 0.0 {
+            1.0 / min_entropy
+        } else {
+            f64::INFINITY
+        };
+        let j = if weight >= 1.0 {
+            j1
+        } else {
+            weight * j1 + (1.0 - weight) * j2
+        };
+        Costs {
+            j1,
+            j2,
+            j,
+            min_entropy,
+        }
+    }
+}
+
+/// Per-task-node results, as `per_node` of the plan file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeStats {
+    pub index: usize,
+    /// Steps at which the node is occupied, k = 1 included.
+    pub visits: u32,
+    /// p~_i in seconds, in step order.
+    pub periods: Vec<f64>,
+    /// 0 when there is no period.
+    pub max_period: f64,
+    /// 0 when there is no period.
+    pub mean_period: f64,
+    /// H_i, natural logarithm.
+    pub entropy: f64,
+    /// max(0, max period - T_i) in seconds, under the instance's reading (with-tail
+    /// compares the open interval after the last visit too).
+    pub overdue: f64,
+    /// f_{K,i}: seconds from the last visit (or k = 1) to the end of the horizon.
+    pub tail: f64,
+}
+
+/// A full evaluation of a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    pub costs: Costs,
+    pub reading: Reading,
+    pub per_node: Vec<NodeStats>,
+}
+
+impl Evaluation {
+    /// The task node with the largest normalised overdue (then the lowest entropy).
+    pub fn worst_node(&self, instance: &Instance) -> usize {
+        let mut best = 0;
+        let key = |s: &NodeStats| (s.overdue / instance.periods[s.index], -s.entropy);
+        for (i, s) in self.per_node.iter().enumerate() {
+            if key(s) > key(&self.per_node[best]) {
+                best = i;
+            }
+        }
+        best
+    }
+}
+
+/// Accumulates task-node visits in non-decreasing step order and turns them into costs.
+/// Buffers are reused between plans: no allocation once warm.
+#[derive(Debug, Clone, Default)]
+pub struct Evaluator {
+    last: Vec<u32>,
+    visits: Vec<u32>,
+    max_period: Vec<u32>,
+    /// (node << 32) | period in steps, for the entropies.
+    keys: Vec<u64>,
+    entropy: Vec<f64>,
+}
+
+impl Evaluator {
+    pub fn new(instance: &Instance) -> Self {
+        let mut e = Evaluator::default();
+        e.reset(instance.task_count);
+        e
+    }
+
+    /// Forgets the previous plan.
+    pub fn reset(&mut self, task_count: usize) {
+        self.last.clear();
+        self.last.resize(task_count, NEVER);
+        self.visits.clear();
+        self.visits.resize(task_count, 0);
+        self.max_period.clear();
+        self.max_period.resize(task_count, 0);
+        self.keys.clear();
+        self.entropy.clear();
+        self.entropy.resize(task_count, 0.0);
+    }
+
+    /// A UAV is at task node `node` at 0-based step `k0` (step k = k0 + 1). Steps must not
+    /// decrease between calls; two UAVs on one node at one step count once (x is an OR).
+    /// Returns the period that ended, in steps, if any.
+    #[inline]
+    pub fn visit(&mut self, node: u32, k0: u32) -> Option<u32> {
+        let i = node as usize;
+        let last = self.last[i];
+        if last == k0 {
+            return None;
+        }
+        self.visits[i] += 1;
+        self.last[i] = k0;
+        if k0 == 0 {
+            return None;
+        }
+        let period = k0 - if last == NEVER { 0 } else { last };
+        if period > self.max_period[i] {
+            self.max_period[i] = period;
+        }
+        self.keys.push(((i as u64) << 32) | period as u64);
+        Some(period)
+    }
+
+    /// Feeds every task-node position of `paths` in step order.
+    pub fn visit_paths<P: AsRef<[u32]>>(&mut self, task_count: usize, paths: &[P]) {
+        let k = paths.iter().map(|p| p.as_ref().len()).min().unwrap_or(0);
+        for k0 in 0..k {
+            for p in paths {
+                let v = p.as_ref()[k0];
+                if (v as usize) < task_count {
+                    self.visit(v, k0 as u32);
+                }
+            }
+        }
+    }
+
+    /// Visits so far at task node `node`.
+    pub fn visits(&self, node: usize) -> u32 {
+        self.visits[node]
+    }
+
+    /// Last step (0-based) at which `node` was visited, if any.
+    pub fn last_visit(&self, node: usize) -> Option<u32> {
+        (self.last[node] != NEVER).then_some(self.last[node])
+    }
+
+    /// Costs of the visits fed so far, for a horizon of `instance.horizon` steps.
+    pub fn finish(&mut self, instance: &Instance) -> Costs {
+        let c = instance.step_seconds;
+        let horizon = instance.horizon as u32;
+        let mut j1 = 0.0f64;
+        for i in 0..instance.task_count {
+            let mut worst = self.max_period[i];
+            if instance.cost.reading == Reading::WithTail {
+                worst = worst.max(self.tail_steps(i, horizon));
+            }
+            let t = instance.periods[i];
+            let over = (worst as f64 * c - t).max(0.0) / t;
+            j1 = j1.max(over);
+        }
+        self.compute_entropies();
+        let min_h = self.entropy.iter().copied().fold(f64::INFINITY, f64::min);
+        let min_h = if min_h.is_finite() { min_h } else { 0.0 };
+        Costs::combine(j1, min_h, instance.cost.weight)
+    }
+
+    fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
+        let last = if self.last[i] == NEVER {
+            0
+        } else {
+            self.last[i]
+        };
+        horizon.saturating_sub(1).saturating_sub(last)
+    }
+
+    /// H_i of every node from the sorted (node, period) keys; ascending order keeps the
+    /// floating-point sums the same on every run.
+    fn compute_entropies(&mut self) {
+        self.keys.sort_unstable();
+        self.entropy.iter_mut().for_each(|h| *h = 0.0);
+        let mut a = 0;
+        while a < self.keys.len() {
+            let node = (self.keys[a] >> 32) as usize;
+            let mut b = a;
+            while b < self.keys.len() && (self.keys[b] >> 32) as usize == node {
+                b += 1;
+            }
+            let n = (b - a) as f64;
+            let mut h = 0.0;
+            let mut r = a;
+            while r < b {
+                let mut s = r;
+                while s < b && self.keys[s] == self.keys[r] {
+                    s += 1;
+                }
+                let q = (s - r) as f64 / n;
+                h -= q * q.ln();
+                r = s;
+            }
+            // A single distinct value gives -1 * ln 1 = -0.0; report +0.
+            self.entropy[node] = h.max(0.0);
+            a = b;
+        }
+    }
+}
+
+/// Costs of a plan (allocates its scratch; planners keep an [`Evaluator`] instead).
+pub fn costs(instance: &Instance, plan: &Plan) -> Costs {
+    let mut e = Evaluator::new(instance);
+    e.visit_paths(instance.task_count, &plan.paths);
+    e.finish(instance)
+}
+
+/// Full evaluation: costs and per-node statistics.
+pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
+    let n = instance.task_count;
+    let c = instance.step_seconds;
+    let mut e = Evaluator::new(instance);
+    let mut periods: Vec<Vec<f64>> = vec![Vec::new(); n];
+    let k = plan.horizon();
+    for k0 in 0..k {
+        for p in &plan.paths {
+            let v = p[k0];
+            if (v as usize) < n
+                && let Some(steps) = e.visit(v, k0 as u32)
+            {
+                periods[v as usize].push(steps as f64 * c);
+            }
+        }
+    }
+    let costs = e.finish(instance);
+    let horizon = instance.horizon as u32;
+    let per_node = periods
+        .into_iter()
+        .enumerate()
+        .map(|(i, periods)| {
+            let max_period = periods.iter().copied().fold(0.0, f64::max);
+            let mean_period = if periods.is_empty() {
+                0.0
+            } else {
+                periods.iter().sum::<f64>() / periods.len() as f64
+            };
+            let tail = e.tail_steps(i, horizon) as f64 * c;
+            let worst = match instance.cost.reading {
+                Reading::Paper => max_period,
+                Reading::WithTail => max_period.max(tail),
+            };
+            NodeStats {
+                index: i,
+                visits: e.visits[i],
+                max_period,
+                mean_period,
+                entropy: e.entropy[i],
+                overdue: (worst - instance.periods[i]).max(0.0),
+                tail,
+                periods,
+            }
+        })
+        .collect();
+    Evaluation {
+        costs,
+        reading: instance.cost.reading,
+        per_node,
+    }
+}

@@ -1,0 +1,114 @@
+//! What a checker and an evaluator need to know of a problem. It can be built from a
+//! scenario (through its discretised graph) or from a plan file alone.
+
+use omaco_graph::{Adjacency, Discretised};
+use serde::{Deserialize, Serialize};
+
+/// How J1 treats the open interval after a node's last visit (`model.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reading {
+    /// Only completed periods count, as the paper writes (12).
+    #[default]
+    Paper,
+    /// The open interval after the last visit counts too (f_{K,i} is compared with T_i).
+    WithTail,
+}
+
+impl Reading {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reading::Paper => "paper",
+            Reading::WithTail => "with-tail",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "paper" => Some(Reading::Paper),
+            "with-tail" => Some(Reading::WithTail),
+            _ => None,
+        }
+    }
+}
+
+/// The cost of (16): J = w J1 + (1 - w) J2 under a reading of J1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostSettings {
+    pub weight: f64,
+    pub reading: Reading,
+}
+
+impl Default for CostSettings {
+    fn default() -> Self {
+        CostSettings {
+            weight: 0.6,
+            reading: Reading::Paper,
+        }
+    }
+}
+
+/// A problem as the model sees it: the generalised graph, periods, starts, time.
+#[derive(Debug, Clone)]
+pub struct Instance {
+    /// Scenario name.
+    pub name: String,
+    /// |V|: nodes 0..task_count are task nodes, the rest virtual.
+    pub task_count: usize,
+    /// Scenario ids of the task nodes.
+    pub labels: Vec<String>,
+    /// T_i in seconds, one per task node.
+    pub periods: Vec<f64>,
+    /// Positions of all generalised nodes, metres.
+    pub positions: Vec<[f64; 2]>,
+    /// Adjacency of the generalised graph.
+    pub adjacency: Adjacency,
+    /// c: seconds per step.
+    pub step_seconds: f64,
+    /// K.
+    pub horizon: usize,
+    /// S_m, one per UAV.
+    pub starts: Vec<u32>,
+    pub cost: CostSettings,
+}
+
+impl Instance {
+    /// The instance of a discretised scenario graph.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_discretised(
+        name: &str,
+        graph: &Discretised,
+        labels: Vec<String>,
+        periods: Vec<f64>,
+        step_seconds: f64,
+        horizon: usize,
+        starts: Vec<u32>,
+        cost: CostSettings,
+    ) -> Self {
+        Instance {
+            name: name.to_string(),
+            task_count: graph.task_count(),
+            labels,
+            periods,
+            positions: graph.positions().to_vec(),
+            adjacency: graph.adjacency().clone(),
+            step_seconds,
+            horizon,
+            starts,
+            cost,
+        }
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn uav_count(&self) -> usize {
+        self.starts.len()
+    }
+
+    #[inline]
+    pub fn is_task(&self, v: u32) -> bool {
+        (v as usize) < self.task_count
+    }
+}

@@ -1,0 +1,439 @@
+//! The plan file `omaco-plan/1` (`shared/spec/plan-format.md`): the one interchange format
+//! of a solved plan. It carries the discretised graph, the paths and the claimed costs, so
+//! that any program can check a plan from the file alone.
+
+use std::io::Write;
+use std::path::Path;
+
+use omaco_graph::Adjacency;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::{
+    CostSettings, Evaluation, Instance, Plan, Reading, Report, Violation, check, evaluate,
+};
+
+/// The format tag this version reads and writes.
+pub const FORMAT: &str = "omaco-plan/1";
+
+/// Why a plan file could not be read or used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanFileError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}:{line}:{column}: {message}")]
+    Json {
+        path: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{path}: format {found:?} is not supported; this program reads {FORMAT:?}")]
+    Format { path: String, found: String },
+    #[error("{path}: {key}: {message}")]
+    Invalid {
+        path: String,
+        key: String,
+        message: String,
+    },
+}
+
+/// Who made the plan and how.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerInfo {
+    pub name: String,
+    pub seed: u64,
+    #[serde(default)]
+    pub params: Map<String, Value>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NodeKind {
+    Task,
+    Virtual,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeEntry {
+    pub index: usize,
+    pub label: String,
+    pub kind: NodeKind,
+    pub x: f64,
+    pub y: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UavEntry {
+    pub id: usize,
+    pub start: u32,
+    pub path: Vec<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeMetrics {
+    pub index: usize,
+    pub visits: u32,
+    pub periods: Vec<f64>,
+    pub max_period: f64,
+    pub mean_period: f64,
+    pub entropy: f64,
+    pub overdue: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    pub j1: f64,
+    /// `null` where +infinity.
+    pub j2: Option<f64>,
+    /// `null` where +infinity.
+    pub j: Option<f64>,
+    pub min_entropy: f64,
+    pub per_node: Vec<NodeMetrics>,
+    pub violations: Vec<Violation>,
+    /// Edge swaps (not a constraint of the paper; reported beside them).
+    #[serde(default)]
+    pub swaps: usize,
+    /// Moves a planner made although nothing feasible was allowed (`model.md`).
+    #[serde(default)]
+    pub forced_moves: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub idleness: Option<Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub privacy: Option<Value>,
+}
+
+/// The whole plan file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFile {
+    pub format: String,
+    pub scenario: String,
+    pub planner: PlannerInfo,
+    pub step_seconds: f64,
+    pub horizon: usize,
+    pub weight: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reading: Option<Reading>,
+    pub nodes: Vec<NodeEntry>,
+    pub edges: Vec<[u32; 2]>,
+    pub uavs: Vec<UavEntry>,
+    pub metrics: Metrics,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl Metrics {
+    /// The metrics of an evaluation and a checker report.
+    pub fn new(eval: &Evaluation, report: &Report, forced_moves: usize) -> Self {
+        Metrics {
+            j1: eval.costs.j1,
+            j2: finite(eval.costs.j2),
+            j: finite(eval.costs.j),
+            min_entropy: eval.costs.min_entropy,
+            per_node: eval
+                .per_node
+                .iter()
+                .map(|s| NodeMetrics {
+                    index: s.index,
+                    visits: s.visits,
+                    periods: s.periods.clone(),
+                    max_period: s.max_period,
+                    mean_period: s.mean_period,
+                    entropy: s.entropy,
+                    overdue: s.overdue,
+                })
+                .collect(),
+            violations: report.violations.clone(),
+            swaps: report.swaps.len(),
+            forced_moves,
+            idleness: None,
+            privacy: None,
+        }
+    }
+}
+
+impl PlanFile {
+    /// A plan file for `plan` on `instance`, with costs recomputed by the model.
+    pub fn new(instance: &Instance, plan: &Plan, planner: PlannerInfo, forced_moves: usize) -> Self {
+        let eval = evaluate(instance, plan);
+        let report = check(instance, plan);
+        let nodes = instance
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let task = i < instance.task_count;
+                NodeEntry {
+                    index: i,
+                    label: if task {
+                        instance.labels[i].clone()
+                    } else {
+                        format!("v{}", i - instance.task_count)
+                    },
+                    kind: if task { NodeKind::Task } else { NodeKind::Virtual },
+                    x: p[0],
+                    y: p[1],
+                    period: task.then(|| instance.periods[i]),
+                }
+            })
+            .collect();
+        PlanFile {
+            format: FORMAT.to_string(),
+            scenario: instance.name.clone(),
+            planner,
+            step_seconds: instance.step_seconds,
+            horizon: instance.horizon,
+            weight: instance.cost.weight,
+            reading: (instance.cost.reading != Reading::Paper).then_some(instance.cost.reading),
+            nodes,
+            edges: instance
+                .adjacency
+                .pairs()
+                .into_iter()
+                .map(|(a, b)| [a, b])
+                .collect(),
+            uavs: plan
+                .paths
+                .iter()
+                .enumerate()
+                .map(|(m, p)| UavEntry {
+                    id: m + 1,
+                    start: instance.starts[m],
+                    path: p.clone(),
+                })
+                .collect(),
+            metrics: Metrics::new(&eval, &report, forced_moves),
+        }
+    }
+
+    pub fn plan(&self) -> Plan {
+        Plan::new(self.uavs.iter().map(|u| u.path.clone()).collect())
+    }
+
+    /// Rebuilds the instance from the file alone, checking that it is self-consistent.
+    /// `path` names the file in errors.
+    pub fn instance(&self, path: &str) -> Result<Instance, PlanFileError> {
+        let bad = |key: &str, message: String| PlanFileError::Invalid {
+            path: path.to_string(),
+            key: key.to_string(),
+            message,
+        };
+        if self.format != FORMAT {
+            return Err(PlanFileError::Format {
+                path: path.to_string(),
+                found: self.format.clone(),
+            });
+        }
+        if !(self.step_seconds.is_finite() && self.step_seconds > 0.0) {
+            return Err(bad("step_seconds", format!("{} must be > 0", self.step_seconds)));
+        }
+        if !(0.0..=1.0).contains(&self.weight) {
+            return Err(bad("weight", format!("{} must lie in [0, 1]", self.weight)));
+        }
+        if self.horizon == 0 {
+            return Err(bad("horizon", "must be at least 1".into()));
+        }
+        let n = self.nodes.len();
+        if n >= u32::MAX as usize {
+            return Err(bad("nodes", "too many nodes".into()));
+        }
+        let mut task_count = 0;
+        let mut labels = Vec::new();
+        let mut periods = Vec::new();
+        let mut positions = Vec::with_capacity(n);
+        for (i, node) in self.nodes.iter().enumerate() {
+            let key = format!("nodes[{i}]");
+            if node.index != i {
+                return Err(bad(&key, format!("index {} is not its position {i}", node.index)));
+            }
+            if !(node.x.is_finite() && node.y.is_finite()) {
+                return Err(bad(&key, "non-finite coordinate".into()));
+            }
+            match node.kind {
+                NodeKind::Task => {
+                    if task_count != i {
+                        return Err(bad(&key, "task nodes must come before virtual nodes".into()));
+                    }
+                    let t = node
+                        .period
+                        .ok_or_else(|| bad(&key, "task node without a period".into()))?;
+                    if !(t.is_finite() && t > 0.0) {
+                        return Err(bad(&key, format!("period {t} must be > 0")));
+                    }
+                    task_count += 1;
+                    labels.push(node.label.clone());
+                    periods.push(t);
+                }
+                NodeKind::Virtual => {}
+            }
+            positions.push([node.x, node.y]);
+        }
+        if task_count == 0 {
+            return Err(bad("nodes", "no task node".into()));
+        }
+        let mut pairs = Vec::with_capacity(self.edges.len());
+        for (e, &[a, b]) in self.edges.iter().enumerate() {
+            if a as usize >= n || b as usize >= n || a == b {
+                return Err(bad(&format!("edges[{e}]"), format!("[{a}, {b}] is not an edge of {n} nodes")));
+            }
+            pairs.push((a, b));
+        }
+        let mut starts = Vec::with_capacity(self.uavs.len());
+        for (m, u) in self.uavs.iter().enumerate() {
+            if u.start as usize >= n {
+                return Err(bad(&format!("uavs[{m}].start"), format!("node {} does not exist", u.start)));
+            }
+            starts.push(u.start);
+        }
+        Ok(Instance {
+            name: self.scenario.clone(),
+            task_count,
+            labels,
+            periods,
+            positions,
+            adjacency: Adjacency::from_edges(n, &pairs),
+            step_seconds: self.step_seconds,
+            horizon: self.horizon,
+            starts,
+            cost: CostSettings {
+                weight: self.weight,
+                reading: self.reading.unwrap_or_default(),
+            },
+        })
+    }
+
+    /// Where the file's claimed metrics differ from those recomputed on `instance`
+    /// (relative tolerance 1e-9). Empty when every claim holds.
+    pub fn mismatches(&self, instance: &Instance) -> Vec<String> {
+        let plan = self.plan();
+        let fresh = Metrics::new(&evaluate(instance, &plan), &check(instance, &plan), 0);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+        let opt = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (None, None) => true,
+            (Some(a), Some(b)) => close(a, b),
+            _ => false,
+        };
+        let mut out = Vec::new();
+        let claim = &self.metrics;
+        if !close(claim.j1, fresh.j1) {
+            out.push(format!("j1: file says {}, recomputed {}", claim.j1, fresh.j1));
+        }
+        if !opt(claim.j2, fresh.j2) {
+            out.push(format!("j2: file says {:?}, recomputed {:?}", claim.j2, fresh.j2));
+        }
+        if !opt(claim.j, fresh.j) {
+            out.push(format!("j: file says {:?}, recomputed {:?}", claim.j, fresh.j));
+        }
+        if !close(claim.min_entropy, fresh.min_entropy) {
+            out.push(format!(
+                "min_entropy: file says {}, recomputed {}",
+                claim.min_entropy, fresh.min_entropy
+            ));
+        }
+        if claim.per_node.len() != fresh.per_node.len() {
+            out.push(format!(
+                "per_node: file lists {} nodes, the plan has {} task nodes",
+                claim.per_node.len(),
+                fresh.per_node.len()
+            ));
+        } else {
+            for (a, b) in claim.per_node.iter().zip(&fresh.per_node) {
+                let same = a.index == b.index
+                    && a.visits == b.visits
+                    && a.periods.len() == b.periods.len()
+                    && a.periods.iter().zip(&b.periods).all(|(x, y)| close(*x, *y))
+                    && close(a.max_period, b.max_period)
+                    && close(a.mean_period, b.mean_period)
+                    && close(a.entropy, b.entropy)
+                    && close(a.overdue, b.overdue);
+                if !same {
+                    out.push(format!("per_node[{}]: the file's figures differ from the plan's", b.index));
+                }
+            }
+        }
+        if claim.violations.len() != fresh.violations.len() {
+            out.push(format!(
+                "violations: file lists {}, the checker finds {}",
+                claim.violations.len(),
+                fresh.violations.len()
+            ));
+        }
+        if claim.swaps != fresh.swaps {
+            out.push(format!("swaps: file says {}, recomputed {}", claim.swaps, fresh.swaps));
+        }
+        out
+    }
+
+    /// Parses a plan file's text; `path` names it in errors.
+    pub fn from_json_str(text: &str, path: &str) -> Result<Self, PlanFileError> {
+        // Read the format first so that another version gets its own message.
+        if let Ok(Value::Object(map)) = serde_json::from_str::<Value>(text)
+            && let Some(f) = map.get("format")
+            && f.as_str() != Some(FORMAT)
+        {
+            return Err(PlanFileError::Format {
+                path: path.to_string(),
+                found: f.as_str().map(str::to_string).unwrap_or_else(|| f.to_string()),
+            });
+        }
+        serde_json::from_str(text).map_err(|e| PlanFileError::Json {
+            path: path.to_string(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })
+    }
+
+    pub fn read(path: &Path) -> Result<Self, PlanFileError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PlanFileError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        Self::from_json_str(&text, &name)
+    }
+
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a plan file always serialises")
+    }
+
+    /// Writes atomically: a temporary file beside `path`, then a rename, so that a failed
+    /// or killed write never leaves a partial plan.
+    pub fn write(&self, path: &Path) -> Result<(), PlanFileError> {
+        write_atomic(path, self.to_json_string().as_bytes()).map_err(|source| PlanFileError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+}
+
+/// Writes `bytes` to a temporary file in the target's folder and renames it over `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
+    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
