@@ -298,9 +298,21 @@ mod tests {
 
     fn line() -> Topology {
         let nodes = vec![
-            Node { id: "a".into(), x: 0.0, y: 0.0 },
-            Node { id: "b".into(), x: 100.0, y: 0.0 },
-            Node { id: "c".into(), x: 100.0, y: 30.0 },
+            Node {
+                id: "a".into(),
+                x: 0.0,
+                y: 0.0,
+            },
+            Node {
+                id: "b".into(),
+                x: 100.0,
+                y: 0.0,
+            },
+            Node {
+                id: "c".into(),
+                x: 100.0,
+                y: 30.0,
+            },
         ];
         let e = |a, b| EdgeInput { a, b, length: None };
         Topology::new(nodes, &[e(0, 1), e(1, 2)]).unwrap()

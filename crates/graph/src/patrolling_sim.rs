@@ -74,7 +74,9 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
             let _dir = next("direction")?;
             let cost: f64 = num(next("cost")?, "edge cost", name)?;
             if to >= n {
-                return Err(fail(format!("vertex {id} names neighbour {to}; only {n} vertices")));
+                return Err(fail(format!(
+                    "vertex {id} names neighbour {to}; only {n} vertices"
+                )));
             }
             if to == id || !mine.insert(to) {
                 continue; // a loop or the same neighbour twice from one end: nothing new

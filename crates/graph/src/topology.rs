@@ -108,9 +108,7 @@ impl Topology {
                     b: nodes[e.b].id.clone(),
                 });
             }
-            let length = e
-                .length
-                .unwrap_or_else(|| euclid(&nodes[e.a], &nodes[e.b]));
+            let length = e.length.unwrap_or_else(|| euclid(&nodes[e.a], &nodes[e.b]));
             if !(length.is_finite() && length > 0.0) {
                 return Err(Error::BadLength {
                     index,
@@ -184,9 +182,8 @@ impl Topology {
         let n = self.nodes.len();
         let mut out = vec![f64::INFINITY; n * n];
         for s in 0..n {
-            let dist = petgraph::algo::dijkstra(&self.graph, NodeIndex::new(s), None, |e| {
-                *e.weight()
-            });
+            let dist =
+                petgraph::algo::dijkstra(&self.graph, NodeIndex::new(s), None, |e| *e.weight());
             for (v, d) in dist {
                 out[s * n + v.index()] = d;
             }
@@ -227,7 +224,11 @@ mod tests {
 
     #[test]
     fn refuses_disconnected_and_duplicates() {
-        let nodes = vec![node("a", 0.0, 0.0), node("b", 1.0, 0.0), node("c", 2.0, 0.0)];
+        let nodes = vec![
+            node("a", 0.0, 0.0),
+            node("b", 1.0, 0.0),
+            node("c", 2.0, 0.0),
+        ];
         let e = |a, b| EdgeInput { a, b, length: None };
         assert!(matches!(
             Topology::new(nodes.clone(), &[e(0, 1)]),
@@ -249,7 +250,11 @@ mod tests {
         dup[2].id = "a".into();
         assert!(matches!(
             Topology::new(dup, &[e(0, 1), e(1, 2)]),
-            Err(Error::DuplicateId { first: 0, second: 2, .. })
+            Err(Error::DuplicateId {
+                first: 0,
+                second: 2,
+                ..
+            })
         ));
         let bad = EdgeInput {
             a: 0,
@@ -264,7 +269,11 @@ mod tests {
 
     #[test]
     fn shortest_paths_follow_edges() {
-        let nodes = vec![node("a", 0.0, 0.0), node("b", 1.0, 0.0), node("c", 2.0, 0.0)];
+        let nodes = vec![
+            node("a", 0.0, 0.0),
+            node("b", 1.0, 0.0),
+            node("c", 2.0, 0.0),
+        ];
         let e = |a, b| EdgeInput { a, b, length: None };
         let t = Topology::new(nodes, &[e(0, 1), e(1, 2)]).unwrap();
         let d = t.shortest_paths();

@@ -163,7 +163,12 @@ impl Metrics {
 
 impl PlanFile {
     /// A plan file for `plan` on `instance`, with costs recomputed by the model.
-    pub fn new(instance: &Instance, plan: &Plan, planner: PlannerInfo, forced_moves: usize) -> Self {
+    pub fn new(
+        instance: &Instance,
+        plan: &Plan,
+        planner: PlannerInfo,
+        forced_moves: usize,
+    ) -> Self {
         let eval = evaluate(instance, plan);
         let report = check(instance, plan);
         let nodes = instance
@@ -179,7 +184,11 @@ impl PlanFile {
                     } else {
                         format!("v{}", i - instance.task_count)
                     },
-                    kind: if task { NodeKind::Task } else { NodeKind::Virtual },
+                    kind: if task {
+                        NodeKind::Task
+                    } else {
+                        NodeKind::Virtual
+                    },
                     x: p[0],
                     y: p[1],
                     period: task.then(|| instance.periods[i]),
@@ -234,7 +243,10 @@ impl PlanFile {
             });
         }
         if !(self.step_seconds.is_finite() && self.step_seconds > 0.0) {
-            return Err(bad("step_seconds", format!("{} must be > 0", self.step_seconds)));
+            return Err(bad(
+                "step_seconds",
+                format!("{} must be > 0", self.step_seconds),
+            ));
         }
         if !(0.0..=1.0).contains(&self.weight) {
             return Err(bad("weight", format!("{} must lie in [0, 1]", self.weight)));
@@ -253,7 +265,10 @@ impl PlanFile {
         for (i, node) in self.nodes.iter().enumerate() {
             let key = format!("nodes[{i}]");
             if node.index != i {
-                return Err(bad(&key, format!("index {} is not its position {i}", node.index)));
+                return Err(bad(
+                    &key,
+                    format!("index {} is not its position {i}", node.index),
+                ));
             }
             if !(node.x.is_finite() && node.y.is_finite()) {
                 return Err(bad(&key, "non-finite coordinate".into()));
@@ -261,7 +276,10 @@ impl PlanFile {
             match node.kind {
                 NodeKind::Task => {
                     if task_count != i {
-                        return Err(bad(&key, "task nodes must come before virtual nodes".into()));
+                        return Err(bad(
+                            &key,
+                            "task nodes must come before virtual nodes".into(),
+                        ));
                     }
                     let t = node
                         .period
@@ -283,14 +301,20 @@ impl PlanFile {
         let mut pairs = Vec::with_capacity(self.edges.len());
         for (e, &[a, b]) in self.edges.iter().enumerate() {
             if a as usize >= n || b as usize >= n || a == b {
-                return Err(bad(&format!("edges[{e}]"), format!("[{a}, {b}] is not an edge of {n} nodes")));
+                return Err(bad(
+                    &format!("edges[{e}]"),
+                    format!("[{a}, {b}] is not an edge of {n} nodes"),
+                ));
             }
             pairs.push((a, b));
         }
         let mut starts = Vec::with_capacity(self.uavs.len());
         for (m, u) in self.uavs.iter().enumerate() {
             if u.start as usize >= n {
-                return Err(bad(&format!("uavs[{m}].start"), format!("node {} does not exist", u.start)));
+                return Err(bad(
+                    &format!("uavs[{m}].start"),
+                    format!("node {} does not exist", u.start),
+                ));
             }
             starts.push(u.start);
         }
@@ -325,13 +349,22 @@ impl PlanFile {
         let mut out = Vec::new();
         let claim = &self.metrics;
         if !close(claim.j1, fresh.j1) {
-            out.push(format!("j1: file says {}, recomputed {}", claim.j1, fresh.j1));
+            out.push(format!(
+                "j1: file says {}, recomputed {}",
+                claim.j1, fresh.j1
+            ));
         }
         if !opt(claim.j2, fresh.j2) {
-            out.push(format!("j2: file says {:?}, recomputed {:?}", claim.j2, fresh.j2));
+            out.push(format!(
+                "j2: file says {:?}, recomputed {:?}",
+                claim.j2, fresh.j2
+            ));
         }
         if !opt(claim.j, fresh.j) {
-            out.push(format!("j: file says {:?}, recomputed {:?}", claim.j, fresh.j));
+            out.push(format!(
+                "j: file says {:?}, recomputed {:?}",
+                claim.j, fresh.j
+            ));
         }
         if !close(claim.min_entropy, fresh.min_entropy) {
             out.push(format!(
@@ -356,7 +389,10 @@ impl PlanFile {
                     && close(a.entropy, b.entropy)
                     && close(a.overdue, b.overdue);
                 if !same {
-                    out.push(format!("per_node[{}]: the file's figures differ from the plan's", b.index));
+                    out.push(format!(
+                        "per_node[{}]: the file's figures differ from the plan's",
+                        b.index
+                    ));
                 }
             }
         }
@@ -368,7 +404,10 @@ impl PlanFile {
             ));
         }
         if claim.swaps != fresh.swaps {
-            out.push(format!("swaps: file says {}, recomputed {}", claim.swaps, fresh.swaps));
+            out.push(format!(
+                "swaps: file says {}, recomputed {}",
+                claim.swaps, fresh.swaps
+            ));
         }
         out
     }
@@ -382,7 +421,10 @@ impl PlanFile {
         {
             return Err(PlanFileError::Format {
                 path: path.to_string(),
-                found: f.as_str().map(str::to_string).unwrap_or_else(|| f.to_string()),
+                found: f
+                    .as_str()
+                    .map(str::to_string)
+                    .unwrap_or_else(|| f.to_string()),
             });
         }
         serde_json::from_str(text).map_err(|e| PlanFileError::Json {
@@ -425,7 +467,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

@@ -1,1 +1,135 @@
-//! omaco-solver
+//! # omaco-solver
+//!
+//! Planners behind one trait, [`Planner`]: given a [`Problem`], a seed and an
+//! [`Observer`], return a plan and its [`History`]. The CLI and the reproduction call
+//! planners only through this trait and [`by_name`].
+//!
+//! - [`rules`]: the construction engine every planner shares (decisions at task nodes,
+//!   whole edges, taboo, target exclusion, the feasibility rule and the fallback order of
+//!   `model.md`); a planner only supplies a [`rules::Policy`] that scores moves.
+//! - [`colony`]: the ant-colony family as parts (heuristic, greedy term, exclusion,
+//!   deposit, pheromone layout); OMACO and classic ACO are two configurations.
+//!
+//! Randomness comes only from the seed: each unit of parallel work draws from its own
+//! stream derived from (seed, iteration, ant) ([`rng::stream`]), so a result does not
+//! depend on the number of threads. This crate does no I/O.
+
+pub mod colony;
+pub mod rng;
+pub mod rules;
+
+use omaco_model::{Costs, Plan, Problem, SolverTable};
+use serde_json::{Map, Value};
+
+pub use colony::{Colony, ColonyConfig, ColonyParams, Deposit, Heuristic, Layout};
+pub use rng::Rng;
+
+/// Why a planner could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    #[error("unknown planner {name:?}; known planners: {known}")]
+    UnknownPlanner { name: String, known: String },
+    #[error("bad planner parameter: {0}")]
+    Parameter(String),
+    #[error("the problem cannot be planned: {0}")]
+    Problem(String),
+}
+
+/// Progress hooks, called between iterations on the caller's thread.
+pub trait Observer {
+    /// After iteration `iteration` (1-based) of `total`, with the best J so far.
+    fn on_iteration(&mut self, _iteration: usize, _total: usize, _best_j: f64) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Silent;
+
+impl Observer for Silent {}
+
+/// How a run went.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct History {
+    /// Best J so far after each iteration (+infinity while no finite J was found).
+    pub best_per_iteration: Vec<f64>,
+    /// The 1-based iteration at which the returned plan was first found.
+    pub best_iteration: usize,
+    /// Constructions (ants × iterations, or rollouts).
+    pub constructions: usize,
+    /// Forced moves over all constructions.
+    pub forced_total: usize,
+    /// Forced moves in the returned plan (the checker reports what they broke).
+    pub forced_in_plan: usize,
+    /// Decisions of the returned plan where the taboo was dropped (dead ends included).
+    pub taboo_released: usize,
+    /// Decisions of the returned plan where the lock was dropped.
+    pub lock_released: usize,
+}
+
+/// A planner's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub plan: Plan,
+    /// Costs of `plan`, by the model's evaluator.
+    pub costs: Costs,
+    pub history: History,
+}
+
+/// Every planner implements this. Swapping planners is choosing another implementation.
+pub trait Planner: Send + Sync + std::fmt::Debug {
+    /// The name the CLI and the plan file use.
+    fn name(&self) -> &str;
+
+    /// The parameters, as the plan file records them.
+    fn params(&self) -> Map<String, Value>;
+
+    /// Plans the problem. The same seed gives the same outcome on any number of threads.
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error>;
+}
+
+/// Names [`by_name`] knows.
+pub fn names() -> &'static [&'static str] {
+    &["omaco", "aco"]
+}
+
+/// The planner called `name`, configured by a scenario's `[solver]` table.
+pub fn by_name(name: &str, table: &SolverTable) -> Result<Box<dyn Planner>, Error> {
+    let params = ColonyParams::from_table(table);
+    Ok(match name {
+        "omaco" => Box::new(Colony::new(ColonyConfig::omaco().with_params(params))),
+        "aco" => Box::new(Colony::new(ColonyConfig::aco().with_params(params))),
+        _ => {
+            return Err(Error::UnknownPlanner {
+                name: name.to_string(),
+                known: names().join(", "),
+            });
+        }
+    })
+}
+
+/// Refuses problems no planner can fly: no UAV, no step, starts that are not task nodes.
+pub(crate) fn check_problem(problem: &Problem) -> Result<(), Error> {
+    let inst = &problem.instance;
+    if inst.uav_count() == 0 {
+        return Err(Error::Problem("no UAV".into()));
+    }
+    if inst.horizon == 0 {
+        return Err(Error::Problem("a horizon of 0 steps".into()));
+    }
+    if let Some(s) = inst.starts.iter().find(|&&s| !inst.is_task(s)) {
+        return Err(Error::Problem(format!("start {s} is not a task node")));
+    }
+    Ok(())
+}
+
+/// Whether result `a` (with `a_forced` forced moves) ranks above `b`: plans without a
+/// forced move first, then lower J, then lower J1. Every planner ranks plans so.
+pub fn better(a: &Costs, a_forced: usize, b: &Costs, b_forced: usize) -> bool {
+    colony::better(a, a_forced, b, b_forced)
+}

@@ -1,0 +1,410 @@
+//! The rules of `model.md` that every planner obeys, as one construction engine.
+//!
+//! A [`Builder`] flies the whole fleet over the horizon. UAVs decide only when they stand
+//! on a task node, pick a task neighbour, and then fly that edge's virtual nodes to its
+//! other end. A [`Policy`] scores the candidates; the builder alone decides which
+//! candidates are allowed:
+//!
+//! 1. taboo: not the node just left;
+//! 2. lock (target exclusion, optional): not a node another UAV is flying to;
+//! 3. feasibility: no arrival at a task node at the step another UAV arrives there, and no
+//!    flight on an edge another UAV is flying in the opposite direction (or in the same
+//!    direction from the same step, as UAVs leaving a shared base would).
+//!
+//! When nothing is allowed the taboo is dropped first, then the lock; a UAV that still has
+//! no feasible move takes the least conflicting one and the move is counted as forced.
+//! UAVs deciding at one step decide in index order, each seeing the earlier ones' choices.
+//!
+//! Waiting times are never stored per step: f_{k,j} is (k - last visit of j) · c.
+//! After warm-up the builder allocates nothing: all buffers live in it and are reused.
+
+use omaco_graph::Arc;
+use omaco_model::{Costs, Evaluator, Problem};
+use rand::Rng as _;
+
+use crate::Rng;
+
+const NONE: u32 = u32::MAX;
+
+/// How a policy's scores turn into a choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Selection {
+    /// Probability proportional to score (roulette wheel).
+    Roulette,
+    /// The highest score; ties broken uniformly by the random stream.
+    Max,
+}
+
+/// What a policy may know when UAV `uav` decides at task node `from`.
+#[derive(Debug)]
+pub struct Decision<'a> {
+    pub uav: usize,
+    pub from: u32,
+    /// 0-based step (k - 1).
+    pub step: u32,
+    /// The task node the UAV came from, if any.
+    pub previous: Option<u32>,
+    last_visit: &'a [u32],
+    step_seconds: f64,
+}
+
+impl Decision<'_> {
+    /// f_{k,j}: seconds since task node `j` was last visited (or since k = 1).
+    #[inline]
+    pub fn waiting(&self, j: u32) -> f64 {
+        (self.step - self.last_visit[j as usize]) as f64 * self.step_seconds
+    }
+
+    /// Step seconds c.
+    #[inline]
+    pub fn step_seconds(&self) -> f64 {
+        self.step_seconds
+    }
+}
+
+/// Scores the moves of a planner. `arc_index` indexes the flat arc list of the
+/// discretised graph (`Discretised::arc_offset(from) + position`), for per-arc tables.
+pub trait Policy {
+    fn selection(&self) -> Selection {
+        Selection::Roulette
+    }
+
+    /// A non-negative score of flying `arc` from `d.from`.
+    fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64;
+
+    /// Told of every move taken, so that stateful policies (tours) can follow.
+    fn chosen(&mut self, _d: &Decision<'_>, _arc_index: usize, _arc: &Arc) {}
+
+    /// Called before each construction.
+    fn reset(&mut self, _uavs: usize) {}
+}
+
+/// Counts of one construction.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BuildStats {
+    /// Decisions taken.
+    pub decisions: usize,
+    /// Moves taken although no candidate was feasible.
+    pub forced: usize,
+    /// Decisions where the taboo had to be dropped (dead ends included).
+    pub taboo_released: usize,
+    /// Decisions where the lock had to be dropped.
+    pub lock_released: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    local: u32,
+    score: f64,
+    conflicts: u32,
+    taboo: bool,
+    locked: bool,
+}
+
+/// The construction engine; one per worker, reused across constructions.
+#[derive(Debug, Clone)]
+pub struct Builder {
+    horizon: usize,
+    uavs: usize,
+    /// Flat paths, row m holds UAV m's K positions.
+    paths: Vec<u32>,
+    target: Vec<u32>,
+    prev: Vec<u32>,
+    edge: Vec<u32>,
+    from: Vec<u32>,
+    depart: Vec<u32>,
+    arrive: Vec<u32>,
+    /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node.
+    edge_head: Vec<u32>,
+    edge_next: Vec<u32>,
+    node_head: Vec<u32>,
+    node_next: Vec<u32>,
+    last_visit: Vec<u32>,
+    candidates: Vec<Candidate>,
+    /// (uav, edge) of every move, in order: what deposits read.
+    moves: Vec<(u32, u32)>,
+    flown: Vec<f64>,
+    evaluator: Evaluator,
+    stats: BuildStats,
+}
+
+impl Builder {
+    pub fn new(problem: &Problem) -> Self {
+        let m = problem.instance.uav_count();
+        let k = problem.instance.horizon;
+        let n = problem.graph.task_count();
+        Builder {
+            horizon: k,
+            uavs: m,
+            paths: vec![0; m * k],
+            target: vec![0; m],
+            prev: vec![NONE; m],
+            edge: vec![NONE; m],
+            from: vec![0; m],
+            depart: vec![0; m],
+            arrive: vec![0; m],
+            edge_head: vec![NONE; problem.graph.edges().len()],
+            edge_next: vec![NONE; m],
+            node_head: vec![NONE; n],
+            node_next: vec![NONE; m],
+            last_visit: vec![0; n],
+            candidates: Vec::with_capacity(16),
+            moves: Vec::with_capacity(k * m / 2 + 16),
+            flown: vec![0.0; m],
+            evaluator: Evaluator::new(&problem.instance),
+            stats: BuildStats::default(),
+        }
+    }
+
+    /// Path of UAV `m` of the last construction.
+    pub fn path(&self, m: usize) -> &[u32] {
+        &self.paths[m * self.horizon..(m + 1) * self.horizon]
+    }
+
+    /// All paths of the last construction, row by row.
+    pub fn flat_paths(&self) -> &[u32] {
+        &self.paths
+    }
+
+    /// (uav, edge of G) of every move of the last construction, in decision order.
+    pub fn moves(&self) -> &[(u32, u32)] {
+        &self.moves
+    }
+
+    /// Metres flown by each UAV in the last construction (whole edges, as decided).
+    pub fn flown(&self) -> &[f64] {
+        &self.flown
+    }
+
+    pub fn stats(&self) -> BuildStats {
+        self.stats
+    }
+
+    /// Flies the fleet over the horizon with `policy`; returns the plan's costs by the
+    /// model's evaluator.
+    pub fn build<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        rng: &mut Rng,
+    ) -> Costs {
+        let inst = &problem.instance;
+        let k = self.horizon;
+        self.evaluator.reset(inst.task_count);
+        self.edge_head.fill(NONE);
+        self.node_head.fill(NONE);
+        self.last_visit.fill(0);
+        self.moves.clear();
+        self.flown.fill(0.0);
+        self.stats = BuildStats::default();
+        policy.reset(self.uavs);
+        for m in 0..self.uavs {
+            let s = inst.starts[m];
+            self.target[m] = s;
+            self.prev[m] = NONE;
+            self.edge[m] = NONE;
+            self.arrive[m] = 0;
+            self.edge_next[m] = NONE;
+            self.node_next[m] = NONE;
+            if k > 0 {
+                self.paths[m * k] = s;
+            }
+        }
+        for k0 in 0..k as u32 {
+            // Arrivals first, so that every decision of this step sees every visit of it.
+            for m in 0..self.uavs {
+                if self.arrive[m] == k0 {
+                    let j = self.target[m];
+                    self.evaluator.visit(j, k0);
+                    self.last_visit[j as usize] = k0;
+                    if self.edge[m] != NONE {
+                        unlink(&mut self.edge_head, &mut self.edge_next, self.edge[m], m);
+                        unlink(&mut self.node_head, &mut self.node_next, j, m);
+                        self.edge[m] = NONE;
+                    }
+                }
+            }
+            if k0 as usize + 1 >= k {
+                break;
+            }
+            for m in 0..self.uavs {
+                if self.arrive[m] == k0 {
+                    self.decide(problem, policy, exclusion, rng, m, k0);
+                }
+            }
+        }
+        self.evaluator.finish(inst)
+    }
+
+    fn decide<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        rng: &mut Rng,
+        m: usize,
+        k0: u32,
+    ) {
+        let graph = &problem.graph;
+        let i = self.target[m];
+        let arcs = graph.arcs(i);
+        let base = graph.arc_offset(i);
+        let d = Decision {
+            uav: m,
+            from: i,
+            step: k0,
+            previous: (self.prev[m] != NONE).then_some(self.prev[m]),
+            last_visit: &self.last_visit,
+            step_seconds: problem.instance.step_seconds,
+        };
+        self.candidates.clear();
+        for (local, a) in arcs.iter().enumerate() {
+            let arrival = k0 + a.segments;
+            let mut conflicts = 0;
+            let mut o = self.node_head[a.to as usize];
+            let locked = exclusion && o != NONE;
+            while o != NONE {
+                if self.arrive[o as usize] == arrival {
+                    conflicts += 1;
+                }
+                o = self.node_next[o as usize];
+            }
+            let mut o = self.edge_head[a.edge as usize];
+            while o != NONE {
+                let ou = o as usize;
+                if self.from[ou] != i || self.depart[ou] == k0 {
+                    conflicts += 1;
+                }
+                o = self.edge_next[ou];
+            }
+            self.candidates.push(Candidate {
+                local: local as u32,
+                score: policy.score(&d, base + local, a).max(0.0),
+                conflicts,
+                taboo: self.prev[m] == a.to,
+                locked,
+            });
+        }
+        let pick = if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
+            !c.taboo && !c.locked && c.conflicts == 0
+        }) {
+            c
+        } else if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
+            !c.locked && c.conflicts == 0
+        }) {
+            self.stats.taboo_released += 1;
+            c
+        } else if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
+            c.conflicts == 0
+        }) {
+            self.stats.taboo_released += 1;
+            self.stats.lock_released += 1;
+            c
+        } else {
+            let least = self
+                .candidates
+                .iter()
+                .map(|c| c.conflicts)
+                .min()
+                .unwrap_or(0);
+            self.stats.forced += 1;
+            choose(&self.candidates, policy.selection(), rng, |c| {
+                c.conflicts == least
+            })
+            .expect("a task node has at least one edge in a connected graph")
+        };
+        let a = &arcs[pick];
+        policy.chosen(&d, base + pick, a);
+        self.stats.decisions += 1;
+        // Commit: the flight, the lists other UAVs check, and the positions.
+        let e = graph.edge(a.edge);
+        self.prev[m] = i;
+        self.from[m] = i;
+        self.target[m] = a.to;
+        self.edge[m] = a.edge;
+        self.depart[m] = k0;
+        self.arrive[m] = k0 + a.segments;
+        self.edge_next[m] = self.edge_head[a.edge as usize];
+        self.edge_head[a.edge as usize] = m as u32;
+        self.node_next[m] = self.node_head[a.to as usize];
+        self.node_head[a.to as usize] = m as u32;
+        self.moves.push((m as u32, a.edge));
+        self.flown[m] += a.length;
+        let k = self.horizon;
+        let row = &mut self.paths[m * k..(m + 1) * k];
+        let end = (k0 as usize + a.segments as usize).min(k - 1);
+        for (t, slot) in row[k0 as usize + 1..=end].iter_mut().enumerate() {
+            *slot = e.node_at(i, t as u32 + 1);
+        }
+    }
+}
+
+/// Removes UAV `m` from the list starting at `head[key]`.
+fn unlink(head: &mut [u32], next: &mut [u32], key: u32, m: usize) {
+    let mut cur = head[key as usize];
+    if cur == m as u32 {
+        head[key as usize] = next[m];
+        next[m] = NONE;
+        return;
+    }
+    while cur != NONE {
+        let n = next[cur as usize];
+        if n == m as u32 {
+            next[cur as usize] = next[m];
+            next[m] = NONE;
+            return;
+        }
+        cur = n;
+    }
+}
+
+/// Picks among the candidates that pass `ok`; `None` when none does. A zero or
+/// non-finite total score falls back to a uniform choice, so a choice always exists.
+fn choose(
+    cands: &[Candidate],
+    selection: Selection,
+    rng: &mut Rng,
+    ok: impl Fn(&Candidate) -> bool,
+) -> Option<usize> {
+    let mut count = 0u32;
+    let mut total = 0.0;
+    let mut best = f64::NEG_INFINITY;
+    for c in cands.iter().filter(|c| ok(c)) {
+        count += 1;
+        total += c.score;
+        best = best.max(c.score);
+    }
+    if count == 0 {
+        return None;
+    }
+    let uniform = |rng: &mut Rng, pred: &dyn Fn(&Candidate) -> bool, n: u32| {
+        let mut r = rng.random_range(0..n);
+        for c in cands.iter().filter(|c| pred(c)) {
+            if r == 0 {
+                return c.local as usize;
+            }
+            r -= 1;
+        }
+        unreachable!("r < number of matching candidates")
+    };
+    match selection {
+        Selection::Roulette if total > 0.0 && total.is_finite() => {
+            let mut r = rng.random::<f64>() * total;
+            let mut last = 0;
+            for c in cands.iter().filter(|c| ok(c)) {
+                last = c.local as usize;
+                r -= c.score;
+                if r < 0.0 {
+                    return Some(last);
+                }
+            }
+            Some(last)
+        }
+        Selection::Max => {
+            let ties = cands.iter().filter(|c| ok(c) && c.score == best).count() as u32;
+            Some(uniform(rng, &|c| ok(c) && c.score == best, ties))
+        }
+        Selection::Roulette => Some(uniform(rng, &|c| ok(c), count)),
+    }
+}
