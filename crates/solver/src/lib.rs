@@ -15,6 +15,7 @@
 //! depend on the number of threads. This crate does no I/O.
 
 pub mod colony;
+pub mod planners;
 pub mod rng;
 pub mod rules;
 
@@ -93,9 +94,11 @@ pub trait Planner: Send + Sync + std::fmt::Debug {
     ) -> Result<Outcome, Error>;
 }
 
-/// Names [`by_name`] knows.
-pub fn names() -> &'static [&'static str] {
-    &["omaco", "aco"]
+/// Names [`by_name`] knows: the colony configurations, then [`planners::NAMES`].
+pub fn names() -> Vec<&'static str> {
+    let mut v = vec!["omaco", "aco"];
+    v.extend_from_slice(planners::NAMES);
+    v
 }
 
 /// The planner called `name`, configured by a scenario's `[solver]` table.
@@ -104,7 +107,10 @@ pub fn by_name(name: &str, table: &SolverTable) -> Result<Box<dyn Planner>, Erro
     Ok(match name {
         "omaco" => Box::new(Colony::new(ColonyConfig::omaco().with_params(params))),
         "aco" => Box::new(Colony::new(ColonyConfig::aco().with_params(params))),
-        _ => {
+        other => {
+            if let Some(p) = planners::lookup(other, table) {
+                return Ok(p);
+            }
             return Err(Error::UnknownPlanner {
                 name: name.to_string(),
                 known: names().join(", "),
