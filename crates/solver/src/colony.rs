@@ -8,7 +8,7 @@ use omaco_model::{Costs, Plan, Problem, SolverTable};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
-use crate::rules::{Builder, Decision, Policy};
+use crate::rules::{BuildStats, Builder, Decision, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
 
 /// The heuristic η of the transition rule.
@@ -236,22 +236,66 @@ impl Planner for Colony {
         seed: u64,
         observer: &mut dyn Observer,
     ) -> Result<Outcome, Error> {
-        let cfg = &self.config;
+        let mut run = ColonyRun::new(self, problem, seed)?;
+        let total = self.config.params.iterations;
+        for it in 0..total {
+            let best_j = run.iterate();
+            observer.on_iteration(it + 1, total, best_j);
+        }
+        Ok(run.finish())
+    }
+}
+
+/// A colony run in progress: the pheromone, the cached transition weights, the ants'
+/// slots and the best plan so far. [`Colony::plan`] is `new`, `iterate` N_c times,
+/// `finish`; the benchmarks drive the pieces one by one.
+pub struct ColonyRun<'p> {
+    problem: &'p Problem,
+    config: ColonyConfig,
+    seed: u64,
+    iteration: usize,
+    layers: usize,
+    arcs: usize,
+    edges: usize,
+    eta_beta: Vec<f64>,
+    arc_edge: Vec<u32>,
+    tau: Vec<f64>,
+    weights: Vec<f64>,
+    t0: f64,
+    slots: Vec<Slot>,
+    stamp: Vec<u32>,
+    best: Option<(Costs, BuildStats)>,
+    best_paths: Vec<u32>,
+    history: History,
+}
+
+impl std::fmt::Debug for ColonyRun<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ColonyRun")
+            .field("config", &self.config)
+            .field("iteration", &self.iteration)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'p> ColonyRun<'p> {
+    pub fn new(colony: &Colony, problem: &'p Problem, seed: u64) -> Result<Self, Error> {
+        let cfg = colony.config.clone();
         let p = cfg.params;
         p.validate()?;
         crate::check_problem(problem)?;
         let graph = &problem.graph;
         let inst = &problem.instance;
-        let uavs = inst.uav_count();
         let arcs = graph.arc_count();
         let edges = graph.edges().len();
         let layers = match cfg.layout {
-            Layout::PerUav => uavs,
+            Layout::PerUav => inst.uav_count(),
             Layout::Shared => 1,
         };
         // η^β per arc, scaled by the largest η: the roulette is scale-free, and the
         // scaling keeps η^β far from underflow on long edges.
         let mut eta = vec![0.0; arcs];
+        let mut arc_edge = vec![0u32; arcs];
         for i in 0..graph.task_count() as u32 {
             let base = graph.arc_offset(i);
             for (l, a) in graph.arcs(i).iter().enumerate() {
@@ -259,105 +303,160 @@ impl Planner for Colony {
                     Heuristic::PeriodDistance => 1.0 / (inst.periods[a.to as usize] * a.length),
                     Heuristic::Distance => 1.0 / a.length,
                 };
+                arc_edge[base + l] = a.edge;
             }
         }
         let eta_max = eta.iter().copied().fold(0.0, f64::max);
-        let eta_beta: Vec<f64> = eta.iter().map(|e| (e / eta_max).powf(p.beta)).collect();
-        let arc_edge: Vec<u32> = (0..graph.task_count() as u32)
-            .flat_map(|i| graph.arcs(i).iter().map(|a| a.edge))
-            .collect();
-        let mut tau = vec![p.tau0; layers * edges];
-        let mut weights = vec![0.0; layers * arcs];
-        let t0 = inst.periods.iter().copied().fold(0.0, f64::max);
-        let mut slots: Vec<Slot> = (0..p.ants)
+        let eta_beta = eta.iter().map(|e| (e / eta_max).powf(p.beta)).collect();
+        let slots = (0..p.ants)
             .map(|_| Slot {
                 builder: Builder::new(problem),
                 costs: Costs::combine(0.0, 0.0, 1.0),
             })
             .collect();
-        let mut best: Option<(Costs, Vec<u32>, crate::rules::BuildStats)> = None;
-        let mut history = History::default();
-        let mut stamp = vec![u32::MAX; layers * edges];
-        let k = inst.horizon;
-        for it in 0..p.iterations {
-            for l in 0..layers {
-                for (a, &e) in arc_edge.iter().enumerate() {
-                    weights[l * arcs + a] = tau[l * edges + e as usize].powf(p.alpha) * eta_beta[a];
-                }
+        Ok(ColonyRun {
+            problem,
+            seed,
+            iteration: 0,
+            layers,
+            arcs,
+            edges,
+            eta_beta,
+            arc_edge,
+            tau: vec![p.tau0; layers * edges],
+            weights: vec![0.0; layers * arcs],
+            t0: inst.periods.iter().copied().fold(0.0, f64::max),
+            slots,
+            stamp: vec![u32::MAX; layers * edges],
+            best: None,
+            best_paths: vec![0; inst.uav_count() * inst.horizon],
+            history: History::default(),
+            config: cfg,
+        })
+    }
+
+    /// τ^α η^β of every arc and layer, once per iteration rather than per decision.
+    fn refresh_weights(&mut self) {
+        let alpha = self.config.params.alpha;
+        for l in 0..self.layers {
+            let tau = &self.tau[l * self.edges..(l + 1) * self.edges];
+            let w = &mut self.weights[l * self.arcs..(l + 1) * self.arcs];
+            for ((w, &e), &eb) in w.iter_mut().zip(&self.arc_edge).zip(&self.eta_beta) {
+                *w = tau[e as usize].powf(alpha) * eb;
             }
-            let policy = ColonyPolicy {
-                weights: &weights,
-                arcs,
-                per_uav: layers > 1,
-                greedy: cfg.greedy,
-                periods: &inst.periods,
-                t0,
-            };
-            let exclusion = cfg.exclusion;
-            slots.par_iter_mut().enumerate().for_each(|(z, slot)| {
-                let mut rng = rng::stream(seed, it as u64, z as u64);
-                let mut pol = ColonyPolicy { ..policy };
-                slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
-            });
-            // Sequential, in ant order: the result never depends on the thread count.
-            let mut improved = false;
-            for slot in &slots {
-                let s = slot.builder.stats();
-                history.forced_total += s.forced;
-                history.constructions += 1;
-                if best
-                    .as_ref()
-                    .is_none_or(|(c, _, bs)| better(&slot.costs, s.forced, c, bs.forced))
-                {
-                    best = Some((slot.costs, slot.builder.flat_paths().to_vec(), s));
-                    improved = true;
-                }
-            }
-            if improved {
-                history.best_iteration = it + 1;
-            }
-            for t in tau.iter_mut() {
-                *t *= 1.0 - p.rho;
-            }
-            for (z, slot) in slots.iter().enumerate() {
-                let amount: Vec<f64> = match cfg.deposit {
-                    Deposit::InverseCost if slot.costs.j.is_finite() => {
-                        vec![p.q / slot.costs.j.max(1e-9); layers]
-                    }
-                    Deposit::InverseCost => continue,
-                    Deposit::PathLength => {
-                        let flown = slot.builder.flown();
-                        if layers == 1 {
-                            vec![p.q / flown.iter().sum::<f64>().max(1e-9)]
-                        } else {
-                            flown.iter().map(|f| p.q / f.max(1e-9)).collect()
-                        }
-                    }
-                };
-                // Once per edge used by the ant (per UAV for per-UAV matrices), as (21).
-                let mark = (it * p.ants + z) as u32;
-                for &(m, e) in slot.builder.moves() {
-                    let l = if layers > 1 { m as usize } else { 0 };
-                    let idx = l * edges + e as usize;
-                    if stamp[idx] != mark {
-                        stamp[idx] = mark;
-                        tau[idx] += amount[l];
-                    }
-                }
-            }
-            let best_j = best.as_ref().map(|b| b.0.j).unwrap_or(f64::INFINITY);
-            history.best_per_iteration.push(best_j);
-            observer.on_iteration(it + 1, p.iterations, best_j);
         }
-        let (costs, flat, stats) = best.expect("at least one ant ran");
-        let plan = Plan::new(flat.chunks(k).map(<[u32]>::to_vec).collect());
+    }
+
+    fn policy(&self) -> ColonyPolicy<'_> {
+        ColonyPolicy {
+            weights: &self.weights,
+            arcs: self.arcs,
+            per_uav: self.layers > 1,
+            greedy: self.config.greedy,
+            periods: &self.problem.instance.periods,
+            t0: self.t0,
+        }
+    }
+
+    /// Builds ant `z` of the current iteration alone (for benchmarks).
+    pub fn construct_one(&mut self, z: usize) -> Costs {
+        self.refresh_weights();
+        let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
+        let policy = self.policy();
+        let mut pol = ColonyPolicy { ..policy };
+        let exclusion = self.config.exclusion;
+        let mut builder = Builder::new(self.problem);
+        builder.build(self.problem, &mut pol, exclusion, &mut rng)
+    }
+
+    /// One iteration: Z ants in parallel, then ranking, evaporation (20) and deposit (21)
+    /// in ant order. Returns the best J so far.
+    pub fn iterate(&mut self) -> f64 {
+        self.refresh_weights();
+        let (problem, seed, it) = (self.problem, self.seed, self.iteration as u64);
+        let exclusion = self.config.exclusion;
+        let policy = ColonyPolicy {
+            weights: &self.weights,
+            arcs: self.arcs,
+            per_uav: self.layers > 1,
+            greedy: self.config.greedy,
+            periods: &problem.instance.periods,
+            t0: self.t0,
+        };
+        self.slots.par_iter_mut().enumerate().for_each(|(z, slot)| {
+            let mut rng = rng::stream(seed, it, z as u64);
+            let mut pol = ColonyPolicy { ..policy };
+            slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
+        });
+        // Sequential, in ant order: the result never depends on the thread count.
+        let mut improved = false;
+        for slot in &self.slots {
+            let s = slot.builder.stats();
+            self.history.forced_total += s.forced;
+            self.history.constructions += 1;
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|(c, bs)| better(&slot.costs, s.forced, c, bs.forced))
+            {
+                self.best = Some((slot.costs, s));
+                self.best_paths.copy_from_slice(slot.builder.flat_paths());
+                improved = true;
+            }
+        }
+        self.iteration += 1;
+        if improved {
+            self.history.best_iteration = self.iteration;
+        }
+        self.deposit();
+        let best_j = self.best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
+        self.history.best_per_iteration.push(best_j);
+        best_j
+    }
+
+    fn deposit(&mut self) {
+        let p = self.config.params;
+        for t in self.tau.iter_mut() {
+            *t *= 1.0 - p.rho;
+        }
+        let (layers, edges) = (self.layers, self.edges);
+        for (z, slot) in self.slots.iter().enumerate() {
+            let flown = slot.builder.flown();
+            let total: f64 = flown.iter().sum();
+            let amount = |l: usize| match self.config.deposit {
+                Deposit::InverseCost => p.q / slot.costs.j.max(1e-9),
+                Deposit::PathLength if layers == 1 => p.q / total.max(1e-9),
+                Deposit::PathLength => p.q / flown[l].max(1e-9),
+            };
+            // Ants with J = +infinity deposit nothing (`model.md`).
+            if self.config.deposit == Deposit::InverseCost && !slot.costs.j.is_finite() {
+                continue;
+            }
+            // Once per edge used by the ant (per UAV for per-UAV matrices), as (21).
+            let mark = ((self.iteration - 1) * p.ants + z) as u32;
+            for &(m, e) in slot.builder.moves() {
+                let l = if layers > 1 { m as usize } else { 0 };
+                let idx = l * edges + e as usize;
+                if self.stamp[idx] != mark {
+                    self.stamp[idx] = mark;
+                    self.tau[idx] += amount(l);
+                }
+            }
+        }
+    }
+
+    /// The best plan found and the run's history.
+    pub fn finish(self) -> Outcome {
+        let k = self.problem.instance.horizon;
+        let (costs, stats) = self.best.expect("finish after at least one iteration");
+        let mut history = self.history;
         history.forced_in_plan = stats.forced;
         history.taboo_released = stats.taboo_released;
         history.lock_released = stats.lock_released;
-        Ok(Outcome {
-            plan,
+        Outcome {
+            plan: Plan::new(self.best_paths.chunks(k).map(<[u32]>::to_vec).collect()),
             costs,
             history,
-        })
+        }
     }
 }
