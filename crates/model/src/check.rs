@@ -201,20 +201,18 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         }
     }
 
-    // (2) and swaps, step by step, with stamp arrays instead of pairwise comparisons.
-    let steps = plan.paths.iter().map(Vec::len).min().unwrap_or(0);
+    // (2) and swaps, step by step over the horizon (a short path counts as far as it
+    // goes), with stamp arrays and per-node lists instead of pairwise comparisons.
+    let at = |p: &Vec<u32>, k0: usize| p.get(k0).copied().filter(|&v| (v as usize) < n);
     let mut stamp = vec![u32::MAX; n];
     let mut who = vec![0usize; n];
     let mut dep_stamp = vec![u32::MAX; n];
-    let mut dep_to = vec![0u32; n];
-    let mut dep_who = vec![0usize; n];
+    let mut dep_head = vec![usize::MAX; n];
+    let mut dep_next = vec![usize::MAX; m_count];
     let mut covered = vec![false; instance.task_count];
-    for k0 in 0..steps {
+    for k0 in 0..k {
         for (m, p) in plan.paths.iter().enumerate() {
-            let v = p[k0];
-            if v as usize >= n {
-                continue;
-            }
+            let Some(v) = at(p, k0) else { continue };
             if instance.is_task(v) {
                 covered[v as usize] = true;
             }
@@ -236,28 +234,39 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
                 who[v as usize] = m;
             }
         }
-        if k0 + 1 < steps {
-            for (m, p) in plan.paths.iter().enumerate() {
-                let (a, b) = (p[k0], p[k0 + 1]);
-                if a as usize >= n || b as usize >= n || a == b {
-                    continue;
-                }
+        if k0 + 1 >= k {
+            continue;
+        }
+        // Every UAV leaving a node at this step, listed at that node (several may leave
+        // one node at once, as from a shared base).
+        let mv = |p: &Vec<u32>| match (at(p, k0), at(p, k0 + 1)) {
+            (Some(a), Some(b)) if a != b => Some((a, b)),
+            _ => None,
+        };
+        for (m, p) in plan.paths.iter().enumerate() {
+            let Some((a, _)) = mv(p) else { continue };
+            if dep_stamp[a as usize] != k0 as u32 {
                 dep_stamp[a as usize] = k0 as u32;
-                dep_to[a as usize] = b;
-                dep_who[a as usize] = m;
+                dep_head[a as usize] = usize::MAX;
             }
-            for (m, p) in plan.paths.iter().enumerate() {
-                let (a, b) = (p[k0], p[k0 + 1]);
-                if a as usize >= n || b as usize >= n || a == b || a > b {
-                    continue;
-                }
-                if dep_stamp[b as usize] == k0 as u32 && dep_to[b as usize] == a {
+            dep_next[m] = dep_head[a as usize];
+            dep_head[a as usize] = m;
+        }
+        for (m, p) in plan.paths.iter().enumerate() {
+            let Some((a, b)) = mv(p) else { continue };
+            if a > b || dep_stamp[b as usize] != k0 as u32 {
+                continue;
+            }
+            let mut o = dep_head[b as usize];
+            while o != usize::MAX {
+                if at(&plan.paths[o], k0 + 1) == Some(a) {
                     swaps.push(Swap {
                         step: k0 + 1,
-                        uavs: [m + 1, dep_who[b as usize] + 1],
+                        uavs: [m + 1, o + 1],
                         nodes: [a, b],
                     });
                 }
+                o = dep_next[o];
             }
         }
     }

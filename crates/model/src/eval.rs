@@ -139,13 +139,15 @@ impl Evaluator {
         Some(period)
     }
 
-    /// Feeds every task-node position of `paths` in step order.
-    pub fn visit_paths<P: AsRef<[u32]>>(&mut self, task_count: usize, paths: &[P]) {
-        let k = paths.iter().map(|p| p.as_ref().len()).min().unwrap_or(0);
-        for k0 in 0..k {
+    /// Feeds every task-node position of `paths` in step order, over the first `horizon`
+    /// steps: a path shorter than that (a (4) violation) counts as far as it goes, and
+    /// positions past the horizon are not part of the plan.
+    pub fn visit_paths<P: AsRef<[u32]>>(&mut self, task_count: usize, horizon: usize, paths: &[P]) {
+        for k0 in 0..horizon {
             for p in paths {
-                let v = p.as_ref()[k0];
-                if (v as usize) < task_count {
+                if let Some(&v) = p.as_ref().get(k0)
+                    && (v as usize) < task_count
+                {
                     self.visit(v, k0 as u32);
                 }
             }
@@ -225,7 +227,7 @@ impl Evaluator {
 /// Costs of a plan (allocates its scratch; planners keep an [`Evaluator`] instead).
 pub fn costs(instance: &Instance, plan: &Plan) -> Costs {
     let mut e = Evaluator::new(instance);
-    e.visit_paths(instance.task_count, &plan.paths);
+    e.visit_paths(instance.task_count, instance.horizon, &plan.paths);
     e.finish(instance)
 }
 
@@ -235,10 +237,9 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
     let c = instance.step_seconds;
     let mut e = Evaluator::new(instance);
     let mut periods: Vec<Vec<f64>> = vec![Vec::new(); n];
-    let k = plan.horizon();
-    for k0 in 0..k {
+    for k0 in 0..instance.horizon {
         for p in &plan.paths {
-            let v = p[k0];
+            let Some(&v) = p.get(k0) else { continue };
             if (v as usize) < n
                 && let Some(steps) = e.visit(v, k0 as u32)
             {

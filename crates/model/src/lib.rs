@@ -18,9 +18,11 @@ mod check;
 pub mod dense;
 mod error;
 mod eval;
+pub mod idleness;
 mod instance;
 mod plan;
 pub mod planfile;
+pub mod privacy;
 pub mod scenario;
 
 pub use check::{Constraint, Report, Swap, Violation, check};

@@ -171,6 +171,14 @@ impl PlanFile {
     ) -> Self {
         let eval = evaluate(instance, plan);
         let report = check(instance, plan);
+        let mut metrics = Metrics::new(&eval, &report, forced_moves);
+        metrics.idleness = serde_json::to_value(crate::idleness::idleness(instance, plan)).ok();
+        metrics.privacy = serde_json::to_value(crate::privacy::privacy(
+            instance,
+            plan,
+            &crate::privacy::PrivacySettings::default(),
+        ))
+        .ok();
         let nodes = instance
             .positions
             .iter()
@@ -216,11 +224,16 @@ impl PlanFile {
                 .enumerate()
                 .map(|(m, p)| UavEntry {
                     id: m + 1,
-                    start: instance.starts[m],
+                    // A plan with more paths than UAVs breaks (4); the checker says so.
+                    start: instance
+                        .starts
+                        .get(m)
+                        .copied()
+                        .unwrap_or_else(|| p.first().copied().unwrap_or(0)),
                     path: p.clone(),
                 })
                 .collect(),
-            metrics: Metrics::new(&eval, &report, forced_moves),
+            metrics,
         }
     }
 

@@ -5,6 +5,7 @@
 //! unchecked value.
 
 pub mod file;
+pub mod import;
 
 use omaco_graph::{Discretised, Topology};
 

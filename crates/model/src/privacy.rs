@@ -1,0 +1,1105 @@
+//! Predictability of a plan: how much an observer can learn from it (`docs/metrics.md`).
+//!
+//! Everything works in steps; k0 = k - 1 is the 0-based step. K is the plan's horizon (its
+//! shortest path). Nodes out of range and virtual nodes are skipped.
+//!
+//! - **Task sequence** of a UAV: the task nodes of its path in step order, a run of equal
+//!   entries (a UAV that stayed, or turned back on a virtual node) merged into one. Each
+//!   entry is an *arrival*, at the step at which the UAV first stood there.
+//! - **Longest repeated run** (a): the longest substring of a UAV's task sequence that
+//!   occurs at least twice, the occurrences *allowed to overlap* (the classic longest
+//!   repeated substring: in a sequence of period p and length n it has length n - p).
+//!   Suffix array by prefix doubling with counting sorts, O(n log n), and Kasai's LCP,
+//!   O(n); n is the UAV's number of arrivals. Reported with its earliest occurrence.
+//! - **Following** (b): an arrival of UAV a at task node j at step k, coming from task
+//!   node i (the previous entry of a's sequence), *follows* UAV b ≠ a when b has an arrival
+//!   at j at a step k' with k - L <= k' <= k - 1 that also came from i: a retraces a hop
+//!   i -> j that b flew at most L steps before. An arrival counts once however many UAVs it
+//!   follows; the pair table counts it once per leader. L is
+//!   [`PrivacySettings::follow_lag`] (default 20 steps).
+//! - **Conditional entropy** (c): H(X_{t+1} | X_{t-h+1..t}) of a UAV's task sequence, the
+//!   plug-in estimate over its n - h windows of h + 1 consecutive entries, natural log:
+//!   -Σ (n(ctx, x) / (n - h)) ln(n(ctx, x) / n(ctx)). 0 when n <= h (`samples` = 0). The
+//!   fleet mean is over the UAVs with samples.
+//! - **Intruder** (d), see [`Intruder`]: it needs tau_i = f T_i seconds alone at task node
+//!   i, tau_steps = ceil(tau_i / c) whole steps.
+//!   - A *visit* of node i is a step at which some UAV is at i (x_{k,i} = 1).
+//!   - A *departure* from i is a visit at step a such that a + 1 < K and i is not visited
+//!     at a + 1 (a UAV leaves and none replaces it). It happens at step a.
+//!   - The attack with delay d >= 1 after a departure at a uses the *window* of steps
+//!     [a + d, a + d + tau_steps), i.e. a + d ..= a + d + tau_steps - 1; it *succeeds* when
+//!     no step of the window is a visit of i. So right after a departure (d = 1) it succeeds
+//!     exactly when the next visit comes more than tau_steps steps after a.
+//!   - Learning: the first half is steps k0 < H = K / 2 (k = 1..K/2). For each node and
+//!     delay d in 1..=H, the intruder counts the first-half departures whose window lies
+//!     in the first half (ends before H), `samples`, and those of them whose window held
+//!     no visit, `free_windows`: the node's first-half return-time record (the survival
+//!     function P(return > d + tau_steps - 1) when the window ends before the next return,
+//!     the same record read across returns otherwise). Its estimated chance is
+//!     [`Estimate::Laplace`] (free + 1) / (samples + 2) by default, or the plain share
+//!     free / samples ([`Estimate::PlugIn`]), which with few samples chases flukes (a long
+//!     delay that only the first departure reaches, free once, scores 1).
+//!   - Choice: per node, the delay with the highest estimate (ties: more samples, then the
+//!     smaller delay); over nodes, the same order, then the lower index. Estimates compare
+//!     exactly as fractions of counts.
+//!   - Measure: after every departure at a >= H whose window ends before K (a + d +
+//!     tau_steps - 1 <= K - 1), one attempt; success as above. Success rate = successes /
+//!     attempts, 0 when there is no attempt.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Instance, Plan};
+
+/// The tau fraction whose intruder success is the headline figure.
+pub const HEADLINE_TAU_FRACTION: f64 = 0.5;
+
+/// How the intruder turns its first-half record of a (node, delay), `free` free windows
+/// out of `samples` departures, into the chance it maximises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Estimate {
+    /// free / samples: the plain empirical share. With few samples it favours flukes (a
+    /// long delay that only the first departure reaches, free once: 1/1).
+    PlugIn,
+    /// (free + 1) / (samples + 2), Laplace's rule of succession (the posterior mean under a
+    /// uniform prior): the same ranking for many samples, and evidence counts for few.
+    #[default]
+    Laplace,
+}
+
+impl Estimate {
+    /// (numerator, denominator) of the chance.
+    fn fraction(self, free: usize, samples: usize) -> (u128, u128) {
+        match self {
+            Estimate::PlugIn => (free as u128, samples as u128),
+            Estimate::Laplace => (free as u128 + 1, samples as u128 + 2),
+        }
+    }
+
+    /// The chance of `free` free windows out of `samples`; 0 for a plug-in of no sample.
+    pub fn chance(self, free: usize, samples: usize) -> f64 {
+        let (a, b) = self.fraction(free, samples);
+        if b == 0 { 0.0 } else { a as f64 / b as f64 }
+    }
+}
+
+/// Parameters of [`privacy`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrivacySettings {
+    /// L of the following measure, steps.
+    pub follow_lag: usize,
+    /// Intruder time needs, each a fraction f of every node's T_i.
+    pub tau_fractions: Vec<f64>,
+    /// The history lengths h of the conditional entropies.
+    pub history: Vec<usize>,
+    /// The intruder's estimate of a (node, delay) from its first-half record.
+    #[serde(default)]
+    pub estimate: Estimate,
+}
+
+impl Default for PrivacySettings {
+    fn default() -> Self {
+        PrivacySettings {
+            follow_lag: 20,
+            tau_fractions: vec![0.25, 0.5, 0.75, 1.0],
+            history: vec![1, 2, 3],
+            estimate: Estimate::Laplace,
+        }
+    }
+}
+
+/// The longest run of a UAV's task sequence that occurs at least twice (overlaps allowed).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Repeat {
+    /// Its length in task nodes; 0 when no task node occurs twice.
+    pub length: usize,
+    /// Position (0-based, in the task sequence) of its earliest occurrence.
+    pub first: usize,
+    /// Position of its next occurrence.
+    pub again: usize,
+    /// The run, as task-node labels.
+    pub run: Vec<String>,
+}
+
+/// H(next | last `history` task nodes) of one UAV.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConditionalEntropy {
+    pub history: usize,
+    /// Natural log; 0 when there is no sample.
+    pub value: f64,
+    /// Windows of history + 1 consecutive entries: max(0, n - history).
+    pub samples: usize,
+}
+
+/// Fleet mean of a conditional entropy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EntropyMean {
+    pub history: usize,
+    /// Over the UAVs with samples; 0 when none has any.
+    pub mean: f64,
+    pub uavs: usize,
+}
+
+/// Predictability of one UAV.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UavPrivacy {
+    /// 1-based, as `uavs[*].id` of the plan file.
+    pub uav: usize,
+    /// Length n of its task sequence (arrivals, the start included).
+    pub arrivals: usize,
+    pub repeat: Repeat,
+    pub entropy: Vec<ConditionalEntropy>,
+}
+
+/// Arrivals of `follower` that follow `leader` (1-based ids).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FollowPair {
+    pub follower: usize,
+    pub leader: usize,
+    pub events: usize,
+}
+
+/// UAV following over the fleet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Following {
+    /// L, steps.
+    pub lag_steps: usize,
+    /// Arrivals that follow some other UAV.
+    pub events: usize,
+    /// Arrivals that have a previous task node (all but each UAV's first).
+    pub arrivals: usize,
+    /// events / arrivals, 0 when there is no arrival.
+    pub rate: f64,
+    /// Pairs with at least one event, by follower then leader.
+    pub pairs: Vec<FollowPair>,
+}
+
+/// The intruder's best attack at one node, with its estimate and measured outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Attack {
+    pub index: usize,
+    pub label: String,
+    /// tau_i = f T_i, seconds.
+    pub tau_seconds: f64,
+    /// ceil(tau_i / c), at least 1.
+    pub tau_steps: usize,
+    /// d, steps after the departure step.
+    pub delay_steps: usize,
+    pub delay_seconds: f64,
+    /// First-half estimate of the success chance, by [`PrivacySettings::estimate`].
+    pub estimated: f64,
+    /// First-half departures it rests on (their windows inside the first half).
+    pub samples: usize,
+    /// Of those, the ones whose window held no visit (`free_windows / samples` is the
+    /// plain first-half share).
+    pub free_windows: usize,
+    /// Second-half attacks made (one per departure whose window ends before K).
+    pub attempts: usize,
+    pub successes: usize,
+    /// successes / attempts, 0 when there is no attempt.
+    pub success_rate: f64,
+}
+
+/// The intruder at one tau fraction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Intruder {
+    /// f: every node's tau is f T_i.
+    pub tau_fraction: f64,
+    /// H: steps k0 < H are watched, the others attacked.
+    pub learn_steps: usize,
+    /// Measured on the second half at the chosen target; 0 without a target or attempt.
+    pub success_rate: f64,
+    pub attempts: usize,
+    pub successes: usize,
+    /// The chosen (node, delay); `None` when no node has a first-half sample.
+    pub target: Option<Attack>,
+    /// Each node's best attack, for the nodes with a first-half sample, in index order.
+    pub per_node: Vec<Attack>,
+}
+
+/// Predictability of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Privacy {
+    pub settings: PrivacySettings,
+    pub uavs: Vec<UavPrivacy>,
+    /// Longest repeated run over all UAVs.
+    pub longest_repeat: usize,
+    /// Fleet mean of each conditional entropy, in the order of `settings.history`.
+    pub entropy: Vec<EntropyMean>,
+    pub following: Following,
+    /// One per `settings.tau_fractions`, in that order.
+    pub intruder: Vec<Intruder>,
+}
+
+impl Privacy {
+    /// Measured intruder success at tau = `fraction` T_i, when that fraction was evaluated.
+    pub fn intruder_success(&self, fraction: f64) -> Option<f64> {
+        self.intruder
+            .iter()
+            .find(|r| (r.tau_fraction - fraction).abs() < 1e-9)
+            .map(|r| r.success_rate)
+    }
+
+    /// The headline figure: intruder success at tau = 0.5 T_i.
+    pub fn headline_intruder_success(&self) -> Option<f64> {
+        self.intruder_success(HEADLINE_TAU_FRACTION)
+    }
+
+    /// Fleet mean conditional entropy for history `h`, when evaluated.
+    pub fn entropy_mean(&self, h: usize) -> Option<f64> {
+        self.entropy.iter().find(|e| e.history == h).map(|e| e.mean)
+    }
+}
+
+/// One entry of a task sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Arrival {
+    node: u32,
+    step: usize,
+}
+
+fn task_sequence(task_count: usize, path: &[u32]) -> Vec<Arrival> {
+    let mut out: Vec<Arrival> = Vec::new();
+    for (k0, &v) in path.iter().enumerate() {
+        if (v as usize) < task_count && out.last().is_none_or(|a| a.node != v) {
+            out.push(Arrival { node: v, step: k0 });
+        }
+    }
+    out
+}
+
+/// Predictability measures of `plan` on `instance` (module docs).
+pub fn privacy(instance: &Instance, plan: &Plan, settings: &PrivacySettings) -> Privacy {
+    let n = instance.task_count;
+    let k_len = plan.horizon();
+    let label = |i: u32| instance.labels.get(i as usize).cloned().unwrap_or_default();
+    let seqs: Vec<Vec<Arrival>> = plan
+        .paths
+        .iter()
+        .map(|p| task_sequence(n, &p[..k_len]))
+        .collect();
+
+    let mut uavs = Vec::with_capacity(seqs.len());
+    for (m, seq) in seqs.iter().enumerate() {
+        let nodes: Vec<u32> = seq.iter().map(|a| a.node).collect();
+        let (length, first, again) = longest_repeat(&nodes);
+        let repeat = Repeat {
+            length,
+            first,
+            again,
+            run: nodes[first..first + length]
+                .iter()
+                .map(|&v| label(v))
+                .collect(),
+        };
+        let entropy = settings
+            .history
+            .iter()
+            .map(|&h| {
+                let (value, samples) = conditional_entropy(&nodes, h);
+                ConditionalEntropy {
+                    history: h,
+                    value,
+                    samples,
+                }
+            })
+            .collect();
+        uavs.push(UavPrivacy {
+            uav: m + 1,
+            arrivals: nodes.len(),
+            repeat,
+            entropy,
+        });
+    }
+    let entropy = settings
+        .history
+        .iter()
+        .enumerate()
+        .map(|(t, &h)| {
+            let with: Vec<f64> = uavs
+                .iter()
+                .filter(|u| u.entropy[t].samples > 0)
+                .map(|u| u.entropy[t].value)
+                .collect();
+            EntropyMean {
+                history: h,
+                mean: if with.is_empty() {
+                    0.0
+                } else {
+                    with.iter().sum::<f64>() / with.len() as f64
+                },
+                uavs: with.len(),
+            }
+        })
+        .collect();
+
+    let visits = visit_steps(n, plan, k_len);
+    let intruder = settings
+        .tau_fractions
+        .iter()
+        .map(|&f| intrude(instance, &visits, k_len, f, settings.estimate))
+        .collect();
+
+    Privacy {
+        settings: settings.clone(),
+        longest_repeat: uavs.iter().map(|u| u.repeat.length).max().unwrap_or(0),
+        uavs,
+        entropy,
+        following: following(n, &seqs, settings.follow_lag),
+        intruder,
+    }
+}
+
+/// Suffix array of `s` by prefix doubling with counting sorts: O(n log n).
+fn suffix_array(s: &[u32]) -> Vec<usize> {
+    let n = s.len();
+    let mut sa: Vec<usize> = (0..n).collect();
+    if n <= 1 {
+        return sa;
+    }
+    sa.sort_unstable_by_key(|&i| (s[i], i));
+    let mut rank = vec![0usize; n];
+    for t in 1..n {
+        rank[sa[t]] = rank[sa[t - 1]] + usize::from(s[sa[t]] != s[sa[t - 1]]);
+    }
+    let mut by_second = vec![0usize; n];
+    let mut next_rank = vec![0usize; n];
+    let mut count = vec![0usize; n];
+    let mut k = 1;
+    while k < n && rank[sa[n - 1]] < n - 1 {
+        // Order by the second key (rank of i + k, none first), then stably by the first.
+        let mut p = 0;
+        for i in n - k..n {
+            by_second[p] = i;
+            p += 1;
+        }
+        for &i in &sa {
+            if i >= k {
+                by_second[p] = i - k;
+                p += 1;
+            }
+        }
+        count.iter_mut().for_each(|c| *c = 0);
+        for &i in &by_second {
+            count[rank[i]] += 1;
+        }
+        let mut sum = 0;
+        for c in count.iter_mut() {
+            let here = *c;
+            *c = sum;
+            sum += here;
+        }
+        for &i in &by_second {
+            sa[count[rank[i]]] = i;
+            count[rank[i]] += 1;
+        }
+        let second = |i: usize| if i + k < n { Some(rank[i + k]) } else { None };
+        next_rank[sa[0]] = 0;
+        for t in 1..n {
+            let (a, b) = (sa[t - 1], sa[t]);
+            let differ = rank[a] != rank[b] || second(a) != second(b);
+            next_rank[b] = next_rank[a] + usize::from(differ);
+        }
+        std::mem::swap(&mut rank, &mut next_rank);
+        k *= 2;
+    }
+    sa
+}
+
+/// Kasai: `lcp[t]` = longest common prefix of suffixes `sa[t - 1]` and `sa[t]`, lcp[0] = 0.
+fn lcp_array(s: &[u32], sa: &[usize]) -> Vec<usize> {
+    let n = s.len();
+    let mut rank = vec![0usize; n];
+    for (t, &i) in sa.iter().enumerate() {
+        rank[i] = t;
+    }
+    let mut lcp = vec![0usize; n];
+    let mut h = 0usize;
+    for i in 0..n {
+        if rank[i] == 0 {
+            h = 0;
+            continue;
+        }
+        let j = sa[rank[i] - 1];
+        while i + h < n && j + h < n && s[i + h] == s[j + h] {
+            h += 1;
+        }
+        lcp[rank[i]] = h;
+        h = h.saturating_sub(1);
+    }
+    lcp
+}
+
+/// (length, earliest occurrence, next occurrence) of the longest substring of `s` that
+/// occurs twice, overlaps allowed; (0, 0, 0) when there is none. O(n log n).
+fn longest_repeat(s: &[u32]) -> (usize, usize, usize) {
+    let n = s.len();
+    if n < 2 {
+        return (0, 0, 0);
+    }
+    let sa = suffix_array(s);
+    let lcp = lcp_array(s, &sa);
+    let best = lcp.iter().copied().max().unwrap_or(0);
+    if best == 0 {
+        return (0, 0, 0);
+    }
+    // The pair with the earliest start among those of longest common prefix.
+    let mut at = 0;
+    let mut earliest = usize::MAX;
+    for t in 1..n {
+        if lcp[t] == best && sa[t].min(sa[t - 1]) < earliest {
+            earliest = sa[t].min(sa[t - 1]);
+            at = t;
+        }
+    }
+    // All occurrences of that run are the block of suffixes around it sharing `best`.
+    let mut lo = at - 1;
+    while lo > 0 && lcp[lo] >= best {
+        lo -= 1;
+    }
+    let mut hi = at;
+    while hi + 1 < n && lcp[hi + 1] >= best {
+        hi += 1;
+    }
+    let mut starts: Vec<usize> = sa[lo..=hi].to_vec();
+    starts.sort_unstable();
+    (best, starts[0], starts[1])
+}
+
+/// Plug-in H(next | previous h) of `s`, natural log, and its sample count n - h.
+fn conditional_entropy(s: &[u32], h: usize) -> (f64, usize) {
+    if s.len() <= h {
+        return (0.0, 0);
+    }
+    let total = s.len() - h;
+    let mut idx: Vec<usize> = (0..total).collect();
+    idx.sort_unstable_by(|&a, &b| s[a..=a + h].cmp(&s[b..=b + h]).then(a.cmp(&b)));
+    let nf = total as f64;
+    let mut value = 0.0;
+    let mut g = 0;
+    while g < total {
+        let ctx = &s[idx[g]..idx[g] + h];
+        let mut g_end = g;
+        while g_end < total && &s[idx[g_end]..idx[g_end] + h] == ctx {
+            g_end += 1;
+        }
+        let n_ctx = (g_end - g) as f64;
+        let mut f = g;
+        while f < g_end {
+            let gram = &s[idx[f]..=idx[f] + h];
+            let mut f_end = f;
+            while f_end < g_end && &s[idx[f_end]..=idx[f_end] + h] == gram {
+                f_end += 1;
+            }
+            let cnt = (f_end - f) as f64;
+            value -= cnt / nf * (cnt / n_ctx).ln();
+            f = f_end;
+        }
+        g = g_end;
+    }
+    (value.max(0.0), total)
+}
+
+/// The following measure over all UAVs' task sequences.
+fn following(task_count: usize, seqs: &[Vec<Arrival>], lag: usize) -> Following {
+    let m_count = seqs.len();
+    // Per task node: (step, uav, previous task node) of every arrival that has one.
+    let mut at: Vec<Vec<(usize, usize, u32)>> = vec![Vec::new(); task_count];
+    let mut arrivals = 0;
+    for (m, seq) in seqs.iter().enumerate() {
+        for w in seq.windows(2) {
+            at[w[1].node as usize].push((w[1].step, m, w[0].node));
+            arrivals += 1;
+        }
+    }
+    let mut pair_counts = vec![0usize; m_count * m_count];
+    let mut seen = vec![usize::MAX; m_count];
+    let mut stamp = 0usize;
+    let mut events = 0;
+    for list in &mut at {
+        list.sort_unstable();
+        for p in 0..list.len() {
+            let (step, a, prev) = list[p];
+            stamp += 1;
+            let mut followed = false;
+            let mut q = p;
+            while q > 0 {
+                q -= 1;
+                let (s2, b, prev2) = list[q];
+                if s2 + lag < step {
+                    break;
+                }
+                if s2 < step && b != a && prev2 == prev && seen[b] != stamp {
+                    seen[b] = stamp;
+                    pair_counts[a * m_count + b] += 1;
+                    followed = true;
+                }
+            }
+            events += usize::from(followed);
+        }
+    }
+    let mut pairs = Vec::new();
+    for a in 0..m_count {
+        for b in 0..m_count {
+            let e = pair_counts[a * m_count + b];
+            if e > 0 {
+                pairs.push(FollowPair {
+                    follower: a + 1,
+                    leader: b + 1,
+                    events: e,
+                });
+            }
+        }
+    }
+    Following {
+        lag_steps: lag,
+        events,
+        arrivals,
+        rate: if arrivals == 0 {
+            0.0
+        } else {
+            events as f64 / arrivals as f64
+        },
+        pairs,
+    }
+}
+
+/// Sorted, distinct 0-based steps at which each task node is visited (x_{k,i} = 1).
+fn visit_steps(task_count: usize, plan: &Plan, k_len: usize) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); task_count];
+    for k0 in 0..k_len {
+        for p in &plan.paths {
+            let i = p[k0] as usize;
+            if i < task_count && out[i].last() != Some(&k0) {
+                out[i].push(k0);
+            }
+        }
+    }
+    out
+}
+
+/// ceil(f T / c) with a little slack against rounding, at least 1; `None` for a bad T.
+fn tau_steps(fraction: f64, period: f64, step: f64) -> Option<usize> {
+    let x = fraction * period / step;
+    if !x.is_finite() || x < 0.0 {
+        return None;
+    }
+    Some(((x - 1e-9).ceil().max(1.0)).min(usize::MAX as f64 / 4.0) as usize)
+}
+
+/// Is `a` a departure: a visit with a step after it, not itself a visit?
+fn departures(v: &[usize], k_len: usize) -> Vec<usize> {
+    (0..v.len())
+        .filter(|&t| v[t] + 1 < k_len && v.get(t + 1) != Some(&(v[t] + 1)))
+        .map(|t| v[t])
+        .collect()
+}
+
+/// Does the window [s, s + tau) hold no visit of `v`?
+fn free(v: &[usize], s: usize, tau: usize) -> bool {
+    let first = v.partition_point(|&x| x < s);
+    first == v.len() || v[first] >= s + tau
+}
+
+/// (free, fit) better than (best_free, best_fit): a higher chance, then more samples.
+fn better(est: Estimate, free: usize, fit: usize, best_free: usize, best_fit: usize) -> bool {
+    let (a, b) = est.fraction(free, fit);
+    let (c, d) = est.fraction(best_free, best_fit);
+    let (l, r) = (a * d, c * b);
+    l > r || (l == r && fit > best_fit)
+}
+
+fn intrude(
+    instance: &Instance,
+    visits: &[Vec<usize>],
+    k_len: usize,
+    fraction: f64,
+    est: Estimate,
+) -> Intruder {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let mut per_node = Vec::new();
+    // (free, fit, position in per_node) of the best so far.
+    let mut best: Option<(usize, usize, usize)> = None;
+    for (i, v) in visits.iter().enumerate() {
+        let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
+        let Some(tau) = tau_steps(fraction, period, c) else {
+            continue;
+        };
+        if tau + 1 > half {
+            continue; // no window of a first-half departure fits in the first half
+        }
+        let deps = departures(v, k_len);
+        let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
+        if first_deps.is_empty() {
+            continue;
+        }
+        // free_count[d]: first-half departures whose window at delay d is free and ends
+        // before `half`, by a difference array over each gap after the departure.
+        let mut diff = vec![0isize; half + 2];
+        let first_end = v.partition_point(|&x| x < half);
+        for &a in &first_deps {
+            let mut u = v.partition_point(|&x| x < a);
+            while u < first_end {
+                let b = if u + 1 < first_end { v[u + 1] } else { half };
+                // Window starts s in [v[u] + 1, b - tau] lie in this gap.
+                if b >= v[u] + 1 + tau {
+                    let lo = v[u] + 1 - a;
+                    let hi = b - tau - a;
+                    diff[lo] += 1;
+                    diff[hi + 1] -= 1;
+                }
+                if b == half {
+                    break;
+                }
+                u += 1;
+            }
+        }
+        let mut node_best: Option<(usize, usize, usize)> = None; // (free, fit, d)
+        let mut running = 0isize;
+        running += diff[0];
+        for (d, &dd) in diff.iter().enumerate().take(half + 1).skip(1) {
+            running += dd;
+            // Departures a with a + d + tau - 1 <= half - 1.
+            let Some(limit) = half.checked_sub(tau + d) else {
+                break;
+            };
+            let fit = first_deps.partition_point(|&a| a <= limit);
+            if fit == 0 {
+                break;
+            }
+            let free_count = running.max(0) as usize;
+            if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+                node_best = Some((free_count, fit, d));
+            }
+        }
+        let Some((free_count, fit, d)) = node_best else {
+            continue;
+        };
+        // Measure on the second half.
+        let mut attempts = 0;
+        let mut successes = 0;
+        for &a in deps.iter().filter(|&&a| a >= half) {
+            let s = a + d;
+            if s + tau > k_len {
+                continue;
+            }
+            attempts += 1;
+            successes += usize::from(free(v, s, tau));
+        }
+        let attack = Attack {
+            index: i,
+            label: instance.labels.get(i).cloned().unwrap_or_default(),
+            tau_seconds: fraction * period,
+            tau_steps: tau,
+            delay_steps: d,
+            delay_seconds: d as f64 * c,
+            estimated: est.chance(free_count, fit),
+            samples: fit,
+            free_windows: free_count,
+            attempts,
+            successes,
+            success_rate: if attempts == 0 {
+                0.0
+            } else {
+                successes as f64 / attempts as f64
+            },
+        };
+        if best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+            best = Some((free_count, fit, per_node.len()));
+        }
+        per_node.push(attack);
+    }
+    let target = best.map(|(_, _, p)| per_node[p].clone());
+    Intruder {
+        tau_fraction: fraction,
+        learn_steps: half,
+        success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+        attempts: target.as_ref().map_or(0, |t| t.attempts),
+        successes: target.as_ref().map_or(0, |t| t.successes),
+        target,
+        per_node,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CostSettings;
+    use omaco_graph::Adjacency;
+
+    /// Line 0 - v3 - 1 - v4 - 2 (task nodes 0, 1, 2), c = 5 s.
+    fn line(horizon: usize, periods: Vec<f64>, starts: Vec<u32>) -> Instance {
+        Instance {
+            name: "line".into(),
+            task_count: 3,
+            labels: vec!["a".into(), "b".into(), "c".into()],
+            periods,
+            positions: vec![
+                [0.0, 0.0],
+                [80.0, 0.0],
+                [160.0, 0.0],
+                [40.0, 0.0],
+                [120.0, 0.0],
+            ],
+            adjacency: Adjacency::from_edges(5, &[(0, 3), (3, 1), (1, 4), (4, 2)]),
+            step_seconds: 5.0,
+            horizon,
+            starts,
+            cost: CostSettings::default(),
+        }
+    }
+
+    /// One UAV back and forth on the line: node 0 every 8 steps, node 1 every 4.
+    fn shuttle(horizon: usize) -> Vec<u32> {
+        [0, 3, 1, 4, 2, 4, 1, 3]
+            .iter()
+            .cycle()
+            .take(horizon)
+            .copied()
+            .collect()
+    }
+
+    fn only(f: f64) -> PrivacySettings {
+        PrivacySettings {
+            tau_fractions: vec![f],
+            ..PrivacySettings::default()
+        }
+    }
+
+    /// Tiny deterministic generator for the brute-force comparisons.
+    fn lcg(seed: &mut u64) -> u64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        *seed >> 33
+    }
+
+    #[test]
+    fn intruder_wins_every_time_on_long_periodic_gaps() {
+        // Node 0 (T = 40 s = 8 steps) is revisited every 8 steps; tau = 0.5 T = 4 steps.
+        let inst = line(200, vec![40.0, 20.0, 40.0], vec![0]);
+        let plan = Plan::new(vec![shuttle(200)]);
+        let out = privacy(&inst, &plan, &only(0.5));
+        let r = &out.intruder[0];
+        assert_eq!(r.learn_steps, 100);
+        let t = r.target.as_ref().unwrap();
+        assert!(r.attempts > 0);
+        assert_eq!(r.successes, r.attempts);
+        assert_eq!(r.success_rate, 1.0);
+        assert!(t.samples > 0);
+        assert_eq!(
+            t.free_windows, t.samples,
+            "every first-half window was free"
+        );
+        assert_eq!(t.delay_steps, 1, "it attacks right after a departure");
+        let a = r.per_node.iter().find(|a| a.index == 0).unwrap();
+        assert_eq!((a.tau_steps, a.delay_steps), (4, 1));
+        // Departures at k0 = 0, 8, ..., 88 have their window inside the first half.
+        assert_eq!((a.free_windows, a.samples), (12, 12));
+        assert_eq!(a.estimated, 13.0 / 14.0);
+        assert!(a.attempts > 0);
+        assert_eq!(a.success_rate, 1.0);
+        assert_eq!(out.headline_intruder_success(), Some(1.0));
+        assert_eq!(out.intruder_success(0.25), None);
+    }
+
+    #[test]
+    fn intruder_never_wins_when_every_gap_is_shorter_than_tau() {
+        // Gaps are at most 8 steps; tau = 0.25 * 400 s = 20 steps at every node.
+        let inst = line(200, vec![400.0; 3], vec![0]);
+        let plan = Plan::new(vec![shuttle(200)]);
+        let out = privacy(&inst, &plan, &only(0.25));
+        let r = &out.intruder[0];
+        assert_eq!(r.successes, 0);
+        assert_eq!(r.success_rate, 0.0);
+        assert!(r.target.is_some());
+        for a in &r.per_node {
+            assert_eq!(a.tau_steps, 20);
+            assert_eq!(a.free_windows, 0);
+            assert_eq!(a.successes, 0);
+        }
+    }
+
+    #[test]
+    fn a_gap_equal_to_tau_is_not_enough() {
+        // Node 0: gap 8 steps, tau = 1.0 T = 8 steps: only 7 free steps between visits.
+        let inst = line(200, vec![40.0, 1000.0, 40.0], vec![0]);
+        let plan = Plan::new(vec![shuttle(200)]);
+        let out = privacy(&inst, &plan, &only(1.0));
+        let r = &out.intruder[0];
+        let a = r.per_node.iter().find(|a| a.index == 0).unwrap();
+        assert_eq!(a.tau_steps, 8);
+        assert_eq!(a.free_windows, 0);
+        assert_eq!(a.successes, 0);
+        assert_eq!(r.successes, 0);
+    }
+
+    #[test]
+    fn intruder_measures_what_it_estimated_on_a_changing_plan() {
+        // First half: node 0 every 8 steps; second half: a second UAV halves its gaps.
+        let k = 160;
+        let inst = line(k, vec![40.0, 20.0, 40.0], vec![0, 2]);
+        let a = shuttle(k);
+        let b: Vec<u32> = (0..k)
+            .map(|k0| {
+                if k0 < 80 {
+                    [2, 4][k0 % 2]
+                } else {
+                    [2, 4, 1, 3, 0, 3, 1, 4][k0 % 8]
+                }
+            })
+            .collect();
+        let plan = Plan::new(vec![a, b]);
+        let out = privacy(&inst, &plan, &only(0.5));
+        let r = &out.intruder[0];
+        let n0 = r.per_node.iter().find(|a| a.index == 0).unwrap();
+        assert_eq!(n0.free_windows, n0.samples);
+        assert!(n0.attempts > 0);
+        assert_eq!(n0.successes, 0, "node 0 is now revisited every 4 steps");
+    }
+
+    #[test]
+    fn laplace_weighs_evidence_where_the_plug_in_takes_a_fluke() {
+        // Node 0 only (the others need more than the first half); tau = 2 steps, K = 100.
+        // First half: visits every 3 steps with two gaps of 2, then nothing from 41 on.
+        let first = [0, 3, 6, 8, 11, 14, 17, 20, 23, 26, 29, 32, 35, 38, 40];
+        let mut v: Vec<usize> = first.to_vec();
+        v.extend([
+            50, 52, 55, 58, 61, 64, 67, 70, 73, 76, 79, 82, 85, 88, 91, 94, 97,
+        ]);
+        let visits = vec![v, Vec::new(), Vec::new()];
+        let inst = line(100, vec![10.0, 1e6, 1e6], vec![0]);
+        let plug = intrude(&inst, &visits, 100, 1.0, Estimate::PlugIn);
+        let lap = intrude(&inst, &visits, 100, 1.0, Estimate::Laplace);
+        let (p, l) = (plug.target.unwrap(), lap.target.unwrap());
+        assert_eq!(p.tau_steps, 2);
+        // Plug-in: a delay only the earliest departures reach, all free: 3/3 = 1.
+        assert_eq!((p.free_windows, p.samples, p.estimated), (3, 3, 1.0));
+        assert_eq!(p.delay_steps, 41);
+        // Laplace: 13 of 15 right after a departure, (13 + 1) / (15 + 2) > (3 + 1) / (3 + 2).
+        assert_eq!((l.delay_steps, l.free_windows, l.samples), (1, 13, 15));
+        assert_eq!(l.estimated, 14.0 / 17.0);
+        // Measured on the second half: 17 departures, each with a window before K; the one
+        // gap of 2 (50 -> 52) fails.
+        assert_eq!((l.attempts, l.successes), (17, 16));
+        assert_eq!(p.attempts, 3);
+    }
+
+    #[test]
+    fn odd_plans_do_not_panic() {
+        let s = PrivacySettings::default();
+        for k in [1, 2, 3] {
+            let inst = line(k, vec![40.0, 20.0, 40.0], vec![0]);
+            let out = privacy(&inst, &Plan::default(), &s);
+            assert_eq!(out.uavs.len(), 0);
+            assert_eq!(out.headline_intruder_success(), Some(0.0));
+            let out = privacy(&inst, &Plan::new(vec![shuttle(k)]), &s);
+            assert_eq!(out.intruder.len(), 4);
+            let bad = vec![7, u32::MAX, 0, 0, 1][..k].to_vec();
+            let _ = privacy(&inst, &Plan::new(vec![bad.clone(), vec![]]), &s);
+            let _ = privacy(&inst, &Plan::new(vec![bad.clone(), bad]), &s);
+        }
+        let mut inst = line(50, vec![0.0, f64::NAN, -1.0], vec![0]);
+        inst.labels.clear();
+        let out = privacy(&inst, &Plan::new(vec![shuttle(50)]), &s);
+        let v = serde_json::to_value(&out).unwrap();
+        let back: Privacy = serde_json::from_value(v).unwrap();
+        assert_eq!(back, out);
+    }
+
+    #[test]
+    fn periodic_cycle_has_zero_conditional_entropy() {
+        let inst = line(400, vec![40.0, 20.0, 40.0], vec![0]);
+        let out = privacy(
+            &inst,
+            &Plan::new(vec![shuttle(400)]),
+            &PrivacySettings::default(),
+        );
+        // Task sequence 0 1 2 1 0 1 2 1 ...: after one node (h = 1) node 1 is ambiguous.
+        let u = &out.uavs[0];
+        assert_eq!(u.arrivals, 200);
+        assert!(u.entropy[0].value > 0.0);
+        assert!(u.entropy[1].value.abs() < 1e-12);
+        assert!(u.entropy[2].value.abs() < 1e-12);
+        // A cycle of distinct nodes is known after one.
+        let cyc: Vec<u32> = [0, 1, 2].iter().cycle().take(90).copied().collect();
+        for h in 1..=3 {
+            let (value, samples) = conditional_entropy(&cyc, h);
+            assert_eq!(value, 0.0);
+            assert_eq!(samples, 90 - h);
+        }
+        // A fair coin after any history of an i.i.d.-like sequence: ln 2 by hand.
+        let s = [0, 0, 0, 1, 1, 0, 1, 1, 0];
+        let (value, samples) = conditional_entropy(&s, 1);
+        // Pairs: 00 00 01 11 10 01 11 10: after 0: 0,0,1,1 -> ln 2; after 1: 1,0,1,0 -> ln 2.
+        assert_eq!(samples, 8);
+        assert!((value - std::f64::consts::LN_2).abs() < 1e-12);
+        assert_eq!(conditional_entropy(&s, 9), (0.0, 0));
+        assert_eq!(out.entropy_mean(2), Some(u.entropy[1].value));
+    }
+
+    #[test]
+    fn periodic_sequence_has_a_long_repeat() {
+        let cyc: Vec<u32> = [0, 1, 2, 3, 4].iter().cycle().take(100).copied().collect();
+        assert_eq!(longest_repeat(&cyc), (95, 0, 5));
+        let inst = line(400, vec![40.0, 20.0, 40.0], vec![0]);
+        let out = privacy(
+            &inst,
+            &Plan::new(vec![shuttle(400)]),
+            &PrivacySettings::default(),
+        );
+        let r = &out.uavs[0].repeat;
+        assert_eq!((r.length, r.first, r.again), (196, 0, 4));
+        assert_eq!(&r.run[..5], &["a", "b", "c", "b", "a"]);
+        assert_eq!(out.longest_repeat, 196);
+        assert_eq!(longest_repeat(&[3, 1, 2]), (0, 0, 0));
+        assert_eq!(longest_repeat(&[]), (0, 0, 0));
+        assert_eq!(longest_repeat(&[1, 2, 1, 2, 1]), (3, 0, 2));
+    }
+
+    #[test]
+    fn longest_repeat_matches_brute_force() {
+        let mut seed = 12345u64;
+        for case in 0..300 {
+            let n = (lcg(&mut seed) % 40) as usize;
+            let alpha = 1 + (case % 4) as u64;
+            let s: Vec<u32> = (0..n).map(|_| (lcg(&mut seed) % alpha) as u32).collect();
+            // Brute force: longest length with two distinct starts; earliest first start.
+            let mut want = (0, 0, 0);
+            'len: for len in (1..n).rev() {
+                for i in 0..n - len + 1 {
+                    if let Some(j) = (i + 1..n - len + 1).find(|&j| s[j..j + len] == s[i..i + len])
+                    {
+                        want = (len, i, j);
+                        break 'len;
+                    }
+                }
+            }
+            assert_eq!(longest_repeat(&s), want, "{s:?}");
+            let sa = suffix_array(&s);
+            for t in 1..sa.len() {
+                assert!(s[sa[t - 1]..] < s[sa[t]..], "{s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn intruder_estimates_match_a_direct_count() {
+        let mut seed = 99u64;
+        let mut telling = 0;
+        for case in 0..200 {
+            let k = 2 + (lcg(&mut seed) % 120) as usize;
+            let m = 1 + (case % 3);
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| (0..k).map(|_| (lcg(&mut seed) % 9) as u32).collect())
+                .collect();
+            let periods = vec![10.0 + (case % 7) as f64 * 5.0, 20.0, 35.0];
+            let inst = line(k, periods, vec![0; m]);
+            let plan = Plan::new(paths);
+            let f = [0.25, 0.5, 1.0][case % 3];
+            let got = &privacy(&inst, &plan, &only(f)).intruder[0];
+            let visits = visit_steps(3, &plan, k);
+            let half = k / 2;
+            let mut want = Vec::new();
+            for (i, v) in visits.iter().enumerate() {
+                let tau = tau_steps(f, inst.periods[i], 5.0).unwrap();
+                let deps = departures(v, k);
+                let mut node_best: Option<(usize, usize, usize)> = None;
+                for d in 1..=half {
+                    let fit: Vec<usize> = deps
+                        .iter()
+                        .copied()
+                        .filter(|&a| a < half && a + d + tau <= half)
+                        .collect();
+                    if fit.is_empty() {
+                        continue;
+                    }
+                    let ok = fit.iter().filter(|&&a| free(v, a + d, tau)).count();
+                    if node_best
+                        .is_none_or(|(bf, bt, _)| better(Estimate::Laplace, ok, fit.len(), bf, bt))
+                    {
+                        node_best = Some((ok, fit.len(), d));
+                    }
+                }
+                if let Some((ok, fit, d)) = node_best {
+                    let tries: Vec<usize> = deps
+                        .iter()
+                        .copied()
+                        .filter(|&a| a >= half && a + d + tau <= k)
+                        .collect();
+                    let wins = tries.iter().filter(|&&a| free(v, a + d, tau)).count();
+                    want.push((i, d, ok, fit, tries.len(), wins));
+                }
+            }
+            let have: Vec<_> = got
+                .per_node
+                .iter()
+                .map(|a| {
+                    let (ok, fit) = (a.free_windows, a.samples);
+                    assert_eq!(a.estimated, (ok + 1) as f64 / (fit + 2) as f64);
+                    (a.index, a.delay_steps, ok, fit, a.attempts, a.successes)
+                })
+                .collect();
+            assert_eq!(have, want, "case {case}");
+            telling += want
+                .iter()
+                .filter(|w| w.2 > 0 && w.2 < w.3 && w.5 > 0)
+                .count();
+        }
+        assert!(telling > 20, "{telling}");
+    }
+
+    #[test]
+    fn following_is_counted() {
+        // Task nodes 0 and 2 joined through 1 (s = 2 segments each side).
+        // UAV 1: 0 v 1 v 2 ...; UAV 2 does the same 2 steps later: it retraces 0 -> 1 and
+        // 1 -> 2 of UAV 1 within L = 20 steps (UAV 2 stands on node 0 at k0 = 2).
+        let inst = line(9, vec![40.0, 20.0, 40.0], vec![0, 0]);
+        let a = vec![0, 3, 1, 4, 2, 4, 1, 3, 0];
+        let b = vec![3, 3, 0, 3, 1, 4, 2, 4, 1];
+        let plan = Plan::new(vec![a, b]);
+        let mut s = PrivacySettings::default();
+        let out = privacy(&inst, &plan, &s);
+        let f = &out.following;
+        // UAV 1 arrivals with a previous node: 1, 2, 1, 0 (4); UAV 2: 1, 2, 1 (3).
+        assert_eq!(f.arrivals, 7);
+        // UAV 2 follows at its arrivals at 1 (0 -> 1), 2 (1 -> 2) and 1 (2 -> 1).
+        assert_eq!(f.events, 3);
+        assert_eq!(
+            f.pairs,
+            vec![FollowPair {
+                follower: 2,
+                leader: 1,
+                events: 3
+            }]
+        );
+        assert!((f.rate - 3.0 / 7.0).abs() < 1e-12);
+        // Lag 1: UAV 2 is 2 steps behind: nothing.
+        s.follow_lag = 1;
+        assert_eq!(privacy(&inst, &plan, &s).following.events, 0);
+        s.follow_lag = 2;
+        assert_eq!(privacy(&inst, &plan, &s).following.events, 3);
+        // Crossing in opposite directions is not following...
+        let short = line(5, vec![40.0, 20.0, 40.0], vec![0, 2]);
+        let plan = Plan::new(vec![vec![0, 3, 1, 4, 2], vec![2, 4, 1, 3, 0]]);
+        let out = privacy(&short, &plan, &PrivacySettings::default());
+        assert_eq!(out.following.arrivals, 4);
+        assert_eq!(out.following.events, 0);
+        // ... but once both turn back, each retraces hops the other flew 4 steps before:
+        // UAV 1 flies 2 -> 1 at k0 = 6 and 1 -> 0 at k0 = 8 after UAV 2 did at k0 = 2, 4;
+        // UAV 2 flies 0 -> 1 and 1 -> 2 after UAV 1 likewise.
+        let plan = Plan::new(vec![
+            vec![0, 3, 1, 4, 2, 4, 1, 3, 0],
+            vec![2, 4, 1, 3, 0, 3, 1, 4, 2],
+        ]);
+        let out = privacy(&inst, &plan, &PrivacySettings::default());
+        assert_eq!(out.following.events, 4);
+        let pair = |follower, leader| FollowPair {
+            follower,
+            leader,
+            events: 2,
+        };
+        assert_eq!(out.following.pairs, vec![pair(1, 2), pair(2, 1)]);
+    }
+}
