@@ -134,19 +134,21 @@ pub struct Idleness {
     pub per_node: Vec<NodeIdleness>,
 }
 
-/// The idleness of `plan` on `instance`. Steps are those of the shortest path (all K in a
-/// valid plan), the tail is measured to `instance.horizon`, as the evaluator does; nodes out
-/// of range and virtual nodes are skipped. O(K·M + visits).
+/// The idleness of `plan` on `instance`, over steps 1..K with K = `instance.horizon`, as
+/// the evaluator reads a plan: a shorter path counts as far as it goes, positions past K
+/// are not part of the plan; nodes out of range and virtual nodes are skipped.
+/// O(K·M + visits).
 pub fn idleness(instance: &Instance, plan: &Plan) -> Idleness {
     let n = instance.task_count;
     let c = instance.step_seconds;
-    let k_len = plan.horizon();
+    let horizon = instance.horizon;
     let mut last: Vec<Option<usize>> = vec![None; n];
     let mut visits = vec![0u32; n];
     let mut intervals: Vec<Vec<f64>> = vec![Vec::new(); n];
-    for k0 in 0..k_len {
+    for k0 in 0..horizon {
         for p in &plan.paths {
-            let i = p[k0] as usize;
+            let Some(&v) = p.get(k0) else { continue };
+            let i = v as usize;
             if i >= n || last[i] == Some(k0) {
                 continue;
             }
@@ -158,7 +160,6 @@ pub fn idleness(instance: &Instance, plan: &Plan) -> Idleness {
             last[i] = Some(k0);
         }
     }
-    let horizon = instance.horizon;
     let mut per_node = Vec::with_capacity(n);
     for (i, intervals) in intervals.into_iter().enumerate() {
         let tail_steps = horizon
@@ -328,6 +329,18 @@ mod tests {
         assert_eq!(out.per_node[1].intervals, vec![15.0]);
         assert_eq!(out.per_node[2].with_tail.count, 1);
         assert!(close(out.per_node[2].tail, 15.0));
+        // Ragged paths: counted as far as they go, nothing past K.
+        let ragged = Plan::new(vec![vec![0, 3, 1], vec![2, 4, 1, 4, 2, 4, 1]]);
+        let out = idleness(&inst, &ragged);
+        assert_eq!(out.per_node[1].intervals, vec![10.0]);
+        // Node 2 again at k = 5 only, past K = 4.
+        assert_eq!(out.per_node[2].visits, 1);
+        assert!(out.per_node[2].intervals.is_empty());
+        assert!(close(out.per_node[2].tail, 15.0));
+        for (s, e) in out.per_node.iter().zip(&evaluate(&inst, &ragged).per_node) {
+            assert_eq!((&s.intervals, s.visits), (&e.periods, e.visits));
+        }
+        let out = idleness(&inst, &Plan::new(vec![vec![0, 99, u32::MAX, 1]]));
         // Round trip through JSON.
         let v = serde_json::to_value(&out).unwrap();
         let back: Idleness = serde_json::from_value(v).unwrap();

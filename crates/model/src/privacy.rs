@@ -1,7 +1,8 @@
 //! Predictability of a plan: how much an observer can learn from it (`docs/metrics.md`).
 //!
-//! Everything works in steps; k0 = k - 1 is the 0-based step. K is the plan's horizon (its
-//! shortest path). Nodes out of range and virtual nodes are skipped.
+//! Everything works in steps; k0 = k - 1 is the 0-based step, K = `instance.horizon`. As
+//! the evaluator reads a plan, a path shorter than K counts as far as it goes and positions
+//! past K are not part of the plan. Nodes out of range and virtual nodes are skipped.
 //!
 //! - **Task sequence** of a UAV: the task nodes of its path in step order, a run of equal
 //!   entries (a UAV that stayed, or turned back on a virtual node) merged into one. Each
@@ -271,12 +272,12 @@ fn task_sequence(task_count: usize, path: &[u32]) -> Vec<Arrival> {
 /// Predictability measures of `plan` on `instance` (module docs).
 pub fn privacy(instance: &Instance, plan: &Plan, settings: &PrivacySettings) -> Privacy {
     let n = instance.task_count;
-    let k_len = plan.horizon();
+    let k_len = instance.horizon;
     let label = |i: u32| instance.labels.get(i as usize).cloned().unwrap_or_default();
     let seqs: Vec<Vec<Arrival>> = plan
         .paths
         .iter()
-        .map(|p| task_sequence(n, &p[..k_len]))
+        .map(|p| task_sequence(n, &p[..p.len().min(k_len)]))
         .collect();
 
     let mut uavs = Vec::with_capacity(seqs.len());
@@ -569,7 +570,8 @@ fn visit_steps(task_count: usize, plan: &Plan, k_len: usize) -> Vec<Vec<usize>> 
     let mut out: Vec<Vec<usize>> = vec![Vec::new(); task_count];
     for k0 in 0..k_len {
         for p in &plan.paths {
-            let i = p[k0] as usize;
+            let Some(&v) = p.get(k0) else { continue };
+            let i = v as usize;
             if i < task_count && out[i].last() != Some(&k0) {
                 out[i].push(k0);
             }
