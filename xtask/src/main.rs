@@ -1,1 +1,49 @@
-fn main() {}
+//! Project tasks: `cargo xtask <task>` (aliased in `.cargo/config.toml`).
+//!
+//! - `reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]`: every table and
+//!   figure of the paper (`omaco_repro::reproduce`); `--publish` also copies the report
+//!   into `docs/reproduction.md`, `docs/privacy.md` and `docs/figures/`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+mod reproduce;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask sits in the workspace root")
+        .to_path_buf()
+}
+
+fn usage() -> &'static str {
+    "usage: cargo xtask <task>\n\
+     tasks:\n  \
+     reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n"
+}
+
+fn main() -> Result<()> {
+    let mut args = std::env::args().skip(1);
+    let Some(task) = args.next() else {
+        eprint!("{}", usage());
+        std::process::exit(2);
+    };
+    let rest: Vec<String> = args.collect();
+    match task.as_str() {
+        "reproduce-paper" => reproduce::run(&root(), &rest),
+        "-h" | "--help" | "help" => {
+            print!("{}", usage());
+            Ok(())
+        }
+        other => bail!("unknown task {other:?}\n{}", usage()),
+    }
+}
+
+/// The value after flag `name` in `args`.
+pub(crate) fn value<'a>(args: &'a [String], i: &mut usize, name: &str) -> Result<&'a str> {
+    *i += 1;
+    args.get(*i)
+        .map(String::as_str)
+        .with_context(|| format!("{name} needs a value"))
+}

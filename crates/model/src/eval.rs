@@ -94,6 +94,9 @@ pub struct Evaluator {
     /// (node << 32) | period in steps, for the entropies.
     keys: Vec<u64>,
     entropy: Vec<f64>,
+    /// n ln n for n = 0.. (grown on demand): H = ln n - (1/n) Σ c ln c needs no log per
+    /// distinct value.
+    n_ln_n: Vec<f64>,
 }
 
 impl Evaluator {
@@ -205,20 +208,29 @@ impl Evaluator {
             while b < self.keys.len() && (self.keys[b] >> 32) as usize == node {
                 b += 1;
             }
-            let n = (b - a) as f64;
-            let mut h = 0.0;
+            let n = b - a;
+            while self.n_ln_n.len() <= n {
+                let x = self.n_ln_n.len() as f64;
+                self.n_ln_n.push(if x > 0.0 { x * x.ln() } else { 0.0 });
+            }
+            // H = -Σ (c/n) ln(c/n) = ln n - (1/n) Σ c ln c.
+            let mut sum = 0.0;
             let mut r = a;
             while r < b {
                 let mut s = r;
                 while s < b && self.keys[s] == self.keys[r] {
                     s += 1;
                 }
-                let q = (s - r) as f64 / n;
-                h -= q * q.ln();
+                sum += self.n_ln_n[s - r];
                 r = s;
             }
-            // A single distinct value gives -1 * ln 1 = -0.0; report +0.
-            self.entropy[node] = h.max(0.0);
+            let h = (self.n_ln_n[n] - sum) / n as f64;
+            // One distinct value gives 0 up to rounding; report exactly 0, never below.
+            self.entropy[node] = if sum == self.n_ln_n[n] {
+                0.0
+            } else {
+                h.max(0.0)
+            };
             a = b;
         }
     }

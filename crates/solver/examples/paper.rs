@@ -5,7 +5,10 @@ use omaco_model::{Scenario, check};
 use omaco_solver::{Silent, by_name};
 
 fn main() {
-    let seed = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let seed = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
     for name in Scenario::builtin_names() {
         let scenario = Scenario::builtin(name).expect("built-in");
         let problem = scenario.problem().expect("valid");

@@ -177,8 +177,8 @@ struct ColonyPolicy<'a> {
     arcs: usize,
     per_uav: bool,
     greedy: bool,
-    periods: &'a [f64],
-    t0: f64,
+    /// c - T_j + T0 per arc, so that R_j is one addition per candidate.
+    r_offset: &'a [f64],
 }
 
 impl Policy for ColonyPolicy<'_> {
@@ -188,8 +188,7 @@ impl Policy for ColonyPolicy<'_> {
         let w = self.weights[layer * self.arcs + arc_index];
         if self.greedy {
             // (18): R_j = f_{k,j} + c - T_j + T0 > 0 since T0 = max T.
-            let j = arc.to;
-            w * (d.waiting(j) + d.step_seconds() - self.periods[j as usize] + self.t0)
+            w * (d.waiting(arc.to) + self.r_offset[arc_index])
         } else {
             w
         }
@@ -261,7 +260,7 @@ pub struct ColonyRun<'p> {
     arc_edge: Vec<u32>,
     tau: Vec<f64>,
     weights: Vec<f64>,
-    t0: f64,
+    r_offset: Vec<f64>,
     slots: Vec<Slot>,
     stamp: Vec<u32>,
     best: Option<(Costs, BuildStats)>,
@@ -296,6 +295,8 @@ impl<'p> ColonyRun<'p> {
         // scaling keeps η^β far from underflow on long edges.
         let mut eta = vec![0.0; arcs];
         let mut arc_edge = vec![0u32; arcs];
+        let mut r_offset = vec![0.0; arcs];
+        let t0 = inst.periods.iter().copied().fold(0.0, f64::max);
         for i in 0..graph.task_count() as u32 {
             let base = graph.arc_offset(i);
             for (l, a) in graph.arcs(i).iter().enumerate() {
@@ -304,6 +305,7 @@ impl<'p> ColonyRun<'p> {
                     Heuristic::Distance => 1.0 / a.length,
                 };
                 arc_edge[base + l] = a.edge;
+                r_offset[base + l] = inst.step_seconds - inst.periods[a.to as usize] + t0;
             }
         }
         let eta_max = eta.iter().copied().fold(0.0, f64::max);
@@ -325,7 +327,7 @@ impl<'p> ColonyRun<'p> {
             arc_edge,
             tau: vec![p.tau0; layers * edges],
             weights: vec![0.0; layers * arcs],
-            t0: inst.periods.iter().copied().fold(0.0, f64::max),
+            r_offset,
             slots,
             stamp: vec![u32::MAX; layers * edges],
             best: None,
@@ -353,8 +355,7 @@ impl<'p> ColonyRun<'p> {
             arcs: self.arcs,
             per_uav: self.layers > 1,
             greedy: self.config.greedy,
-            periods: &self.problem.instance.periods,
-            t0: self.t0,
+            r_offset: &self.r_offset,
         }
     }
 
@@ -380,8 +381,7 @@ impl<'p> ColonyRun<'p> {
             arcs: self.arcs,
             per_uav: self.layers > 1,
             greedy: self.config.greedy,
-            periods: &problem.instance.periods,
-            t0: self.t0,
+            r_offset: &self.r_offset,
         };
         self.slots.par_iter_mut().enumerate().for_each(|(z, slot)| {
             let mut rng = rng::stream(seed, it, z as u64);

@@ -101,6 +101,14 @@ struct Candidate {
     locked: bool,
 }
 
+impl Candidate {
+    /// Allowed without releasing anything.
+    #[inline]
+    fn is_free(&self) -> bool {
+        !self.taboo && !self.locked && self.conflicts == 0
+    }
+}
+
 /// The construction engine; one per worker, reused across constructions.
 #[derive(Debug, Clone)]
 pub struct Builder {
@@ -148,7 +156,19 @@ impl Builder {
             node_head: vec![NONE; n],
             node_next: vec![NONE; m],
             last_visit: vec![0; n],
-            candidates: Vec::with_capacity(16),
+            candidates: vec![
+                Candidate {
+                    local: 0,
+                    score: 0.0,
+                    conflicts: 0,
+                    taboo: false,
+                    locked: false,
+                };
+                (0..n as u32)
+                    .map(|i| problem.graph.arcs(i).len())
+                    .max()
+                    .unwrap_or(0)
+            ],
             moves: Vec::with_capacity(k * m / 2 + 16),
             flown: vec![0.0; m],
             evaluator: Evaluator::new(&problem.instance),
@@ -211,7 +231,12 @@ impl Builder {
                 self.paths[m * k] = s;
             }
         }
-        for k0 in 0..k as u32 {
+        // Event-driven: only steps at which some UAV arrives at a task node matter.
+        loop {
+            let k0 = self.arrive.iter().copied().min().unwrap_or(u32::MAX);
+            if k0 as usize >= k {
+                break;
+            }
             // Arrivals first, so that every decision of this step sees every visit of it.
             for m in 0..self.uavs {
                 if self.arrive[m] == k0 {
@@ -258,8 +283,11 @@ impl Builder {
             last_visit: &self.last_visit,
             step_seconds: problem.instance.step_seconds,
         };
-        self.candidates.clear();
-        for (local, a) in arcs.iter().enumerate() {
+        // The usual case, in one pass: candidates that are neither taboo nor locked nor in
+        // conflict, with their total score for the roulette.
+        let (mut total, mut count) = (0.0, 0u32);
+        let cands = &mut self.candidates[..arcs.len()];
+        for (local, (a, c)) in arcs.iter().zip(cands.iter_mut()).enumerate() {
             let arrival = k0 + a.segments;
             let mut conflicts = 0;
             let mut o = self.node_head[a.to as usize];
@@ -278,41 +306,50 @@ impl Builder {
                 }
                 o = self.edge_next[ou];
             }
-            self.candidates.push(Candidate {
+            *c = Candidate {
                 local: local as u32,
                 score: policy.score(&d, base + local, a).max(0.0),
                 conflicts,
                 taboo: self.prev[m] == a.to,
                 locked,
-            });
+            };
+            if c.is_free() {
+                total += c.score;
+                count += 1;
+            }
         }
-        let pick = if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
-            !c.taboo && !c.locked && c.conflicts == 0
-        }) {
+        let cands = &self.candidates[..arcs.len()];
+        let selection = policy.selection();
+        let fast =
+            (selection == Selection::Roulette && count > 0 && total > 0.0 && total.is_finite())
+                .then(|| {
+                    let mut r = rng.random::<f64>() * total;
+                    let mut last = 0;
+                    for c in cands.iter().filter(|c| c.is_free()) {
+                        last = c.local as usize;
+                        r -= c.score;
+                        if r < 0.0 {
+                            break;
+                        }
+                    }
+                    last
+                });
+        let pick = if let Some(c) = fast {
             c
-        } else if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
-            !c.locked && c.conflicts == 0
-        }) {
+        } else if let Some(c) = choose(cands, selection, rng, Candidate::is_free) {
+            c
+        } else if let Some(c) = choose(cands, selection, rng, |c| !c.locked && c.conflicts == 0) {
             self.stats.taboo_released += 1;
             c
-        } else if let Some(c) = choose(&self.candidates, policy.selection(), rng, |c| {
-            c.conflicts == 0
-        }) {
+        } else if let Some(c) = choose(cands, selection, rng, |c| c.conflicts == 0) {
             self.stats.taboo_released += 1;
             self.stats.lock_released += 1;
             c
         } else {
-            let least = self
-                .candidates
-                .iter()
-                .map(|c| c.conflicts)
-                .min()
-                .unwrap_or(0);
+            let least = cands.iter().map(|c| c.conflicts).min().unwrap_or(0);
             self.stats.forced += 1;
-            choose(&self.candidates, policy.selection(), rng, |c| {
-                c.conflicts == least
-            })
-            .expect("a task node has at least one edge in a connected graph")
+            choose(cands, selection, rng, |c| c.conflicts == least)
+                .expect("a task node has at least one edge in a connected graph")
         };
         let a = &arcs[pick];
         policy.chosen(&d, base + pick, a);
@@ -334,8 +371,21 @@ impl Builder {
         let k = self.horizon;
         let row = &mut self.paths[m * k..(m + 1) * k];
         let end = (k0 as usize + a.segments as usize).min(k - 1);
-        for (t, slot) in row[k0 as usize + 1..=end].iter_mut().enumerate() {
-            *slot = e.node_at(i, t as u32 + 1);
+        let span = &mut row[k0 as usize + 1..=end];
+        // Virtual nodes are numbered from end `a` towards `b` (`DiscreteEdge::node_at`).
+        let inner = a.segments as usize - 1;
+        let (virt, tail) = span.split_at_mut(inner.min(span.len()));
+        if i == e.a {
+            for (t, slot) in virt.iter_mut().enumerate() {
+                *slot = e.first_virtual + t as u32;
+            }
+        } else {
+            for (t, slot) in virt.iter_mut().enumerate() {
+                *slot = e.first_virtual + (inner - 1 - t) as u32;
+            }
+        }
+        if let Some(slot) = tail.first_mut() {
+            *slot = a.to;
         }
     }
 }
