@@ -91,8 +91,14 @@ pub struct Evaluator {
     last: Vec<u32>,
     visits: Vec<u32>,
     max_period: Vec<u32>,
-    /// (node << 32) | period in steps, for the entropies.
-    keys: Vec<u64>,
+    /// (node, period in steps) of every period, in step order, for the entropies.
+    keys: Vec<(u32, u32)>,
+    /// Scratch of the entropies: periods grouped by node, and counts per period value.
+    offsets: Vec<u32>,
+    fill: Vec<u32>,
+    grouped: Vec<u32>,
+    stamp: Vec<u32>,
+    count: Vec<u32>,
     entropy: Vec<f64>,
     /// n ln n for n = 0.. (grown on demand): H = ln n - (1/n) Σ c ln c needs no log per
     /// distinct value.
@@ -138,7 +144,7 @@ impl Evaluator {
         if period > self.max_period[i] {
             self.max_period[i] = period;
         }
-        self.keys.push(((i as u64) << 32) | period as u64);
+        self.keys.push((node, period));
         Some(period)
     }
 
@@ -196,42 +202,66 @@ impl Evaluator {
         horizon.saturating_sub(1).saturating_sub(last)
     }
 
-    /// H_i of every node from the sorted (node, period) keys; ascending order keeps the
-    /// floating-point sums the same on every run.
+    /// H_i of every node in O(visits + N + K): periods are grouped by node (a counting
+    /// sort that keeps step order), then counted per value with stamps; no sort, no map.
     fn compute_entropies(&mut self) {
-        self.keys.sort_unstable();
-        self.entropy.iter_mut().for_each(|h| *h = 0.0);
-        let mut a = 0;
-        while a < self.keys.len() {
-            let node = (self.keys[a] >> 32) as usize;
-            let mut b = a;
-            while b < self.keys.len() && (self.keys[b] >> 32) as usize == node {
-                b += 1;
+        let n = self.entropy.len();
+        self.offsets.clear();
+        self.offsets.resize(n + 1, 0);
+        for &(i, _) in &self.keys {
+            self.offsets[i as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.offsets[i + 1] += self.offsets[i];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.offsets[..n]);
+        self.grouped.resize(self.keys.len(), 0);
+        for &(i, p) in &self.keys {
+            let f = &mut self.fill[i as usize];
+            self.grouped[*f as usize] = p;
+            *f += 1;
+        }
+        let max_p = self.max_period.iter().copied().max().unwrap_or(0) as usize;
+        if self.stamp.len() <= max_p {
+            self.stamp.resize(max_p + 1, NEVER);
+            self.count.resize(max_p + 1, 0);
+        }
+        for i in 0..n {
+            let periods = &self.grouped[self.offsets[i] as usize..self.offsets[i + 1] as usize];
+            let len = periods.len();
+            if len < 2 {
+                self.entropy[i] = 0.0;
+                continue;
             }
-            let n = b - a;
-            while self.n_ln_n.len() <= n {
+            while self.n_ln_n.len() <= len {
                 let x = self.n_ln_n.len() as f64;
                 self.n_ln_n.push(if x > 0.0 { x * x.ln() } else { 0.0 });
             }
-            // H = -Σ (c/n) ln(c/n) = ln n - (1/n) Σ c ln c.
-            let mut sum = 0.0;
-            let mut r = a;
-            while r < b {
-                let mut s = r;
-                while s < b && self.keys[s] == self.keys[r] {
-                    s += 1;
+            for &p in periods {
+                let p = p as usize;
+                if self.stamp[p] != i as u32 {
+                    self.stamp[p] = i as u32;
+                    self.count[p] = 0;
                 }
-                sum += self.n_ln_n[s - r];
-                r = s;
+                self.count[p] += 1;
             }
-            let h = (self.n_ln_n[n] - sum) / n as f64;
+            // H = -Σ (c/n) ln(c/n) = (n ln n - Σ c ln c) / n, each distinct value once.
+            let mut sum = 0.0;
+            for &p in periods {
+                let p = p as usize;
+                if self.stamp[p] == i as u32 {
+                    sum += self.n_ln_n[self.count[p] as usize];
+                    self.stamp[p] = NEVER;
+                }
+            }
+            let total = self.n_ln_n[len];
             // One distinct value gives 0 up to rounding; report exactly 0, never below.
-            self.entropy[node] = if sum == self.n_ln_n[n] {
+            self.entropy[i] = if sum == total {
                 0.0
             } else {
-                h.max(0.0)
+                ((total - sum) / len as f64).max(0.0)
             };
-            a = b;
         }
     }
 }

@@ -44,7 +44,9 @@ pub struct Decision<'a> {
     pub step: u32,
     /// The task node the UAV came from, if any.
     pub previous: Option<u32>,
-    last_visit: &'a [u32],
+    /// Step of each task node's last visit (0: none since k = 1), as an exact float.
+    last_visit: &'a [f64],
+    now: f64,
     step_seconds: f64,
 }
 
@@ -52,7 +54,7 @@ impl Decision<'_> {
     /// f_{k,j}: seconds since task node `j` was last visited (or since k = 1).
     #[inline]
     pub fn waiting(&self, j: u32) -> f64 {
-        (self.step - self.last_visit[j as usize]) as f64 * self.step_seconds
+        (self.now - self.last_visit[j as usize]) * self.step_seconds
     }
 
     /// Step seconds c.
@@ -97,15 +99,15 @@ struct Candidate {
     local: u32,
     score: f64,
     conflicts: u32,
-    taboo: bool,
     locked: bool,
+    /// Allowed without releasing anything.
+    free: bool,
 }
 
 impl Candidate {
-    /// Allowed without releasing anything.
     #[inline]
     fn is_free(&self) -> bool {
-        !self.taboo && !self.locked && self.conflicts == 0
+        self.free
     }
 }
 
@@ -127,7 +129,9 @@ pub struct Builder {
     edge_next: Vec<u32>,
     node_head: Vec<u32>,
     node_next: Vec<u32>,
-    last_visit: Vec<u32>,
+    /// Step of each task node's last visit as an exact float: f_{k,j} = (k - last) c with
+    /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
+    last_visit: Vec<f64>,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -155,14 +159,14 @@ impl Builder {
             edge_next: vec![NONE; m],
             node_head: vec![NONE; n],
             node_next: vec![NONE; m],
-            last_visit: vec![0; n],
+            last_visit: vec![0.0; n],
             candidates: vec![
                 Candidate {
                     local: 0,
                     score: 0.0,
                     conflicts: 0,
-                    taboo: false,
                     locked: false,
+                    free: false,
                 };
                 (0..n as u32)
                     .map(|i| problem.graph.arcs(i).len())
@@ -214,7 +218,7 @@ impl Builder {
         self.evaluator.reset(inst.task_count);
         self.edge_head.fill(NONE);
         self.node_head.fill(NONE);
-        self.last_visit.fill(0);
+        self.last_visit.fill(0.0);
         self.moves.clear();
         self.flown.fill(0.0);
         self.stats = BuildStats::default();
@@ -242,7 +246,7 @@ impl Builder {
                 if self.arrive[m] == k0 {
                     let j = self.target[m];
                     self.evaluator.visit(j, k0);
-                    self.last_visit[j as usize] = k0;
+                    self.last_visit[j as usize] = k0 as f64;
                     if self.edge[m] != NONE {
                         unlink(&mut self.edge_head, &mut self.edge_next, self.edge[m], m);
                         unlink(&mut self.node_head, &mut self.node_next, j, m);
@@ -281,12 +285,14 @@ impl Builder {
             step: k0,
             previous: (self.prev[m] != NONE).then_some(self.prev[m]),
             last_visit: &self.last_visit,
+            now: k0 as f64,
             step_seconds: problem.instance.step_seconds,
         };
         // The usual case, in one pass: candidates that are neither taboo nor locked nor in
         // conflict, with their total score for the roulette.
         let (mut total, mut count) = (0.0, 0u32);
         let cands = &mut self.candidates[..arcs.len()];
+        let prev = self.prev[m];
         for (local, (a, c)) in arcs.iter().zip(cands.iter_mut()).enumerate() {
             let arrival = k0 + a.segments;
             let mut conflicts = 0;
@@ -306,14 +312,15 @@ impl Builder {
                 }
                 o = self.edge_next[ou];
             }
+            let taboo = prev == a.to;
             *c = Candidate {
                 local: local as u32,
                 score: policy.score(&d, base + local, a).max(0.0),
                 conflicts,
-                taboo: self.prev[m] == a.to,
                 locked,
+                free: !taboo && !locked && conflicts == 0,
             };
-            if c.is_free() {
+            if c.free {
                 total += c.score;
                 count += 1;
             }
