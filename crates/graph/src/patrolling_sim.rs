@@ -1,4 +1,4 @@
-//! Reader of patrolling_sim `.graph` maps (format in `shared/maps/patrolling_sim/SOURCE.md`).
+//! Reader of patrolling_sim `.graph` maps (format in `configs/maps/patrolling_sim/SOURCE.md`).
 //!
 //! Vertices become task nodes with ids "0".."N-1" and positions
 //! `(px * resolution + offset) * scale` metres. Each undirected pair becomes one edge of

@@ -1,4 +1,4 @@
-//! A scenario from a patrolling_sim `.graph` map (`shared/maps/patrolling_sim/SOURCE.md`),
+//! A scenario from a patrolling_sim `.graph` map (`configs/maps/patrolling_sim/SOURCE.md`),
 //! with defaults chosen for UAVs; used by `omaco import-graph`, which writes the result with
 //! [`Scenario::to_toml_string`].
 //!
@@ -225,7 +225,7 @@ mod tests {
         ($name:literal) => {
             concat!(
                 env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/maps/patrolling_sim/",
+                "/../../configs/maps/patrolling_sim/",
                 $name
             )
         };
