@@ -3,11 +3,14 @@
 //! - `reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]`: every table and
 //!   figure of the paper (`omaco_repro::reproduce`); `--publish` also copies the report
 //!   into `docs/reproduction.md`, `docs/privacy.md` and `docs/figures/`.
+//! - `bench [--quick] [--no-doc]`: the performance targets, measured, written to
+//!   `docs/performance.md`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
+mod bench;
 mod reproduce;
 
 fn root() -> PathBuf {
@@ -20,7 +23,8 @@ fn root() -> PathBuf {
 fn usage() -> &'static str {
     "usage: cargo xtask <task>\n\
      tasks:\n  \
-     reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n"
+     reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
+     bench [--quick] [--no-doc]\n"
 }
 
 fn main() -> Result<()> {
@@ -32,6 +36,8 @@ fn main() -> Result<()> {
     let rest: Vec<String> = args.collect();
     match task.as_str() {
         "reproduce-paper" => reproduce::run(&root(), &rest),
+        "bench" => bench::run(&root(), &rest),
+        "bench-child" => bench::child(&rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())

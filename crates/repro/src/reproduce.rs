@@ -529,7 +529,8 @@ fn table4(om: &[Run], ac: &[Run]) -> Table {
         "paper ACO",
         "p (Mann–Whitney)",
     ]);
-    let rows: [(&str, fn(&Run) -> f64, usize, Option<(f64, f64)>); 5] = [
+    type Measure = (&'static str, fn(&Run) -> f64, usize, Option<(f64, f64)>);
+    let rows: [Measure; 5] = [
         (
             "iteration of the best",
             |r| r.outcome.history.best_iteration as f64,
@@ -1214,12 +1215,7 @@ fn privacy_doc(opts: &Options, front: &[Study]) -> String {
             .map_or(String::new(), |c| format!(" (commit `{c}`)"))
     );
     for f in front {
-        let _ = writeln!(
-            s,
-            "{}\n![front]({})\n",
-            f.table.to_markdown(),
-            f.figure.replace("figures/", "figures/")
-        );
+        let _ = writeln!(s, "{}\n![front]({})\n", f.table.to_markdown(), f.figure);
     }
     s.push_str(
         "## Reading\n\nThe paper calls OMACO's privacy \"strong\" on the strength of its period entropy alone. \

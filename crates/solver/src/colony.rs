@@ -205,7 +205,7 @@ struct Slot {
 /// J, then lower J1; infinities compare equal among themselves.
 pub(crate) fn better(a: &Costs, a_forced: usize, b: &Costs, b_forced: usize) -> bool {
     let (fa, fb) = (a_forced > 0, b_forced > 0);
-    fa < fb || (fa == fb && (a.j < b.j || (a.j == b.j && a.j1 < b.j1)))
+    (!fa && fb) || (fa == fb && (a.j < b.j || (a.j == b.j && a.j1 < b.j1)))
 }
 
 /// A colony planner (OMACO, ACO, or any mixture of parts).

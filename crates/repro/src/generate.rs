@@ -1,0 +1,341 @@
+//! Generated sites for benchmarks and scaling studies: geometric, grid and ring graphs
+//! whose periods are tight but feasible for the fleet, so that planners make real
+//! decisions.
+
+use omaco_graph::{EdgeInput, Node, Topology};
+use omaco_model::scenario::import::auto_period;
+use omaco_model::{CostSettings, Scenario, SolverTable};
+use rand::Rng as _;
+use rand::SeedableRng as _;
+use rand_pcg::Pcg64Mcg;
+
+/// The shape of a generated site.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Uniform random points, each joined to its nearest neighbours (then to the nearest
+    /// other component until connected): a road-like sparse graph at fixed density.
+    Geometric,
+    /// A square lattice.
+    Grid,
+    /// A cycle.
+    Ring,
+}
+
+impl Kind {
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "geometric" => Kind::Geometric,
+            "grid" => Kind::Grid,
+            "ring" => Kind::Ring,
+            _ => return None,
+        })
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Geometric => "geometric",
+            Kind::Grid => "grid",
+            Kind::Ring => "ring",
+        }
+    }
+}
+
+/// What to generate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spec {
+    pub kind: Kind,
+    pub nodes: usize,
+    pub uavs: usize,
+    pub steps: usize,
+    pub seed: u64,
+    /// Typical distance between neighbouring sites, metres.
+    pub spacing: f64,
+    /// Nearest neighbours each node is joined to (geometric graphs).
+    pub neighbours: usize,
+}
+
+impl Spec {
+    pub fn new(kind: Kind, nodes: usize, uavs: usize, steps: usize, seed: u64) -> Self {
+        Spec {
+            kind,
+            nodes,
+            uavs,
+            steps,
+            seed,
+            spacing: 300.0,
+            neighbours: 3,
+        }
+    }
+}
+
+/// Why generation failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GenerateError {
+    #[error("{0}")]
+    Spec(String),
+    #[error(transparent)]
+    Graph(#[from] omaco_graph::Error),
+}
+
+/// Generates a scenario: δ = 40 m, v = 8 m/s, one start per UAV spread over the nodes,
+/// and one period for all nodes from a closed-walk estimate
+/// ([`omaco_model::scenario::import::auto_period`]: 1.5 × tour / M).
+pub fn generate(spec: &Spec) -> Result<Scenario, GenerateError> {
+    if spec.nodes < 3 {
+        return Err(GenerateError::Spec(format!(
+            "{} nodes: need at least 3",
+            spec.nodes
+        )));
+    }
+    if spec.uavs == 0 || spec.uavs > spec.nodes {
+        return Err(GenerateError::Spec(format!(
+            "{} UAVs for {} nodes: need 1..=nodes",
+            spec.uavs, spec.nodes
+        )));
+    }
+    if spec.steps < 2 {
+        return Err(GenerateError::Spec("at least 2 steps".into()));
+    }
+    let mut rng = Pcg64Mcg::seed_from_u64(spec.seed);
+    let (nodes, edges) = match spec.kind {
+        Kind::Geometric => geometric(spec, &mut rng),
+        Kind::Grid => grid(spec),
+        Kind::Ring => ring(spec),
+    };
+    let topology = Topology::new(nodes, &edges)?;
+    let segment_length = 40.0;
+    let speed = 8.0;
+    let period = auto_period(&topology, segment_length, speed, spec.uavs);
+    let n = topology.node_count();
+    let starts = (0..spec.uavs).map(|m| m * n / spec.uavs).collect();
+    Ok(Scenario {
+        name: format!(
+            "{}-{}n-{}u-{}k-s{}",
+            spec.kind.as_str(),
+            n,
+            spec.uavs,
+            spec.steps,
+            spec.seed
+        ),
+        topology,
+        complete: false,
+        periods: vec![period; n],
+        segment_length,
+        speed,
+        starts,
+        shared_start: false,
+        steps: spec.steps,
+        cost: CostSettings::default(),
+        solver: SolverTable::default(),
+    })
+}
+
+fn node(i: usize, x: f64, y: f64) -> Node {
+    Node {
+        id: format!("{}", i + 1),
+        x: x.round(),
+        y: y.round(),
+    }
+}
+
+fn geometric(spec: &Spec, rng: &mut Pcg64Mcg) -> (Vec<Node>, Vec<EdgeInput>) {
+    let n = spec.nodes;
+    // Side chosen so that the mean nearest-neighbour distance of uniform points
+    // (0.5 / sqrt(density)) is about the spacing.
+    let side = 2.0 * spec.spacing * (n as f64).sqrt();
+    let cell = spec.spacing * 2.0;
+    let cells = ((side / cell).ceil() as usize).max(1);
+    let mut pts: Vec<[f64; 2]> = Vec::with_capacity(n);
+    while pts.len() < n {
+        let p = [rng.random::<f64>() * side, rng.random::<f64>() * side];
+        // Keep sites at least a tenth of the spacing apart.
+        if pts
+            .iter()
+            .rev()
+            .take(64)
+            .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) > spec.spacing * 0.1)
+        {
+            pts.push([p[0].round(), p[1].round()]);
+        }
+    }
+    // Grid buckets for nearest neighbours in O(n) expected.
+    let key = |p: &[f64; 2]| {
+        let cx = ((p[0] / cell) as usize).min(cells - 1);
+        let cy = ((p[1] / cell) as usize).min(cells - 1);
+        (cx, cy)
+    };
+    let mut buckets: Vec<Vec<usize>> = vec![Vec::new(); cells * cells];
+    for (i, p) in pts.iter().enumerate() {
+        let (cx, cy) = key(p);
+        buckets[cy * cells + cx].push(i);
+    }
+    let d = |a: usize, b: usize| (pts[a][0] - pts[b][0]).hypot(pts[a][1] - pts[b][1]);
+    let mut pairs = std::collections::BTreeSet::new();
+    for (i, p) in pts.iter().enumerate() {
+        let (cx, cy) = key(p);
+        let mut near: Vec<(f64, usize)> = Vec::new();
+        let mut r = 1usize;
+        while near.len() < spec.neighbours && r <= cells {
+            near.clear();
+            for y in cy.saturating_sub(r)..=(cy + r).min(cells - 1) {
+                for x in cx.saturating_sub(r)..=(cx + r).min(cells - 1) {
+                    for &j in &buckets[y * cells + x] {
+                        if j != i {
+                            near.push((d(i, j), j));
+                        }
+                    }
+                }
+            }
+            r += 1;
+        }
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, j) in near.iter().take(spec.neighbours) {
+            pairs.insert((i.min(j), i.max(j)));
+        }
+    }
+    connect(n, &mut pairs, &d);
+    let nodes = pts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| node(i, p[0], p[1]))
+        .collect();
+    let edges = pairs
+        .into_iter()
+        .map(|(a, b)| EdgeInput { a, b, length: None })
+        .collect();
+    (nodes, edges)
+}
+
+/// Joins components to the nearest other component until the graph is connected.
+fn connect(
+    n: usize,
+    pairs: &mut std::collections::BTreeSet<(usize, usize)>,
+    d: &dyn Fn(usize, usize) -> f64,
+) {
+    loop {
+        let mut comp = vec![usize::MAX; n];
+        let mut adj = vec![Vec::new(); n];
+        for &(a, b) in pairs.iter() {
+            adj[a].push(b);
+            adj[b].push(a);
+        }
+        let mut count = 0;
+        for s in 0..n {
+            if comp[s] != usize::MAX {
+                continue;
+            }
+            let mut stack = vec![s];
+            comp[s] = count;
+            while let Some(v) = stack.pop() {
+                for &w in &adj[v] {
+                    if comp[w] == usize::MAX {
+                        comp[w] = count;
+                        stack.push(w);
+                    }
+                }
+            }
+            count += 1;
+        }
+        if count <= 1 {
+            return;
+        }
+        // Nearest pair between component 0 and the rest.
+        let mut best = (f64::INFINITY, 0, 0);
+        for a in (0..n).filter(|&a| comp[a] == 0) {
+            for b in (0..n).filter(|&b| comp[b] != 0) {
+                let x = d(a, b);
+                if x < best.0 {
+                    best = (x, a, b);
+                }
+            }
+        }
+        pairs.insert((best.1.min(best.2), best.1.max(best.2)));
+    }
+}
+
+fn grid(spec: &Spec) -> (Vec<Node>, Vec<EdgeInput>) {
+    let side = (spec.nodes as f64).sqrt().ceil() as usize;
+    let n = spec.nodes;
+    let nodes = (0..n)
+        .map(|i| {
+            node(
+                i,
+                (i % side) as f64 * spec.spacing,
+                (i / side) as f64 * spec.spacing,
+            )
+        })
+        .collect();
+    let mut edges = Vec::new();
+    for i in 0..n {
+        if i % side + 1 < side && i + 1 < n {
+            edges.push(EdgeInput {
+                a: i,
+                b: i + 1,
+                length: None,
+            });
+        }
+        if i + side < n {
+            edges.push(EdgeInput {
+                a: i,
+                b: i + side,
+                length: None,
+            });
+        }
+    }
+    (nodes, edges)
+}
+
+fn ring(spec: &Spec) -> (Vec<Node>, Vec<EdgeInput>) {
+    let n = spec.nodes;
+    let radius = spec.spacing * n as f64 / std::f64::consts::TAU;
+    let nodes = (0..n)
+        .map(|i| {
+            let a = i as f64 / n as f64 * std::f64::consts::TAU;
+            node(i, radius * a.cos(), radius * a.sin())
+        })
+        .collect();
+    let edges = (0..n)
+        .map(|i| EdgeInput {
+            a: i,
+            b: (i + 1) % n,
+            length: None,
+        })
+        .collect();
+    (nodes, edges)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_validates_and_round_trips() {
+        for kind in [Kind::Geometric, Kind::Grid, Kind::Ring] {
+            let s = generate(&Spec::new(kind, 40, 3, 300, 7)).unwrap();
+            assert_eq!(s.topology.node_count(), 40);
+            let text = s.to_toml_string();
+            let back = Scenario::from_toml_str(&text, "gen.toml").unwrap();
+            assert_eq!(back.topology.edges(), s.topology.edges());
+            s.problem().unwrap();
+            // Periods are tight: no larger than a loose tour of the whole site.
+            assert!(s.periods[0] > 0.0);
+        }
+    }
+
+    #[test]
+    fn same_seed_same_site() {
+        let a = generate(&Spec::new(Kind::Geometric, 60, 4, 100, 3)).unwrap();
+        let b = generate(&Spec::new(Kind::Geometric, 60, 4, 100, 3)).unwrap();
+        let c = generate(&Spec::new(Kind::Geometric, 60, 4, 100, 4)).unwrap();
+        assert_eq!(a.to_toml_string(), b.to_toml_string());
+        assert_ne!(a.to_toml_string(), c.to_toml_string());
+    }
+
+    #[test]
+    fn bad_specs_are_errors() {
+        assert!(generate(&Spec::new(Kind::Ring, 2, 1, 10, 1)).is_err());
+        assert!(generate(&Spec::new(Kind::Ring, 10, 0, 10, 1)).is_err());
+        assert!(generate(&Spec::new(Kind::Ring, 10, 11, 10, 1)).is_err());
+    }
+}

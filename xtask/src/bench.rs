@@ -1,0 +1,330 @@
+//! `cargo xtask bench`: the performance targets of the project, measured, in one table,
+//! written to `docs/performance.md` with the machine it ran on.
+//!
+//! Wall times come from repeated runs (median, min–max). The scale case runs in a child
+//! process so that its peak resident memory (VmHWM, what getrusage's ru_maxrss reports)
+//! is its own.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use omaco_model::{Problem, Scenario};
+use omaco_repro::generate::{Kind, Spec, generate};
+use omaco_solver::{Colony, ColonyConfig, ColonyParams, Planner, Silent};
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+}
+
+/// Milliseconds of `runs` calls of `f`, sorted.
+fn time_ms(runs: usize, mut f: impl FnMut(usize)) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..runs)
+        .map(|i| {
+            let t = Instant::now();
+            f(i);
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn median(v: &[f64]) -> f64 {
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+struct Row {
+    figure: String,
+    target: String,
+    measured: String,
+    spread: String,
+    pass: bool,
+}
+
+fn omaco(params: ColonyParams) -> Colony {
+    Colony::new(ColonyConfig::omaco().with_params(params))
+}
+
+/// Least-squares slope of log(y) on log(x).
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|&(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let cov: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let var: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    cov / var
+}
+
+pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    let mut quick = false;
+    let mut write_doc = true;
+    for a in args {
+        match a.as_str() {
+            "--quick" => quick = true,
+            "--no-doc" => write_doc = false,
+            other => bail!("unknown flag {other:?} for bench"),
+        }
+    }
+    let reps = if quick { 3 } else { 11 };
+    let scenario = Scenario::builtin("paper-complete-10").context("built-in scenario")?;
+    let problem = scenario.problem()?;
+    let table1 = ColonyParams::from_table(&scenario.solver);
+    let planner = omaco(table1);
+    let mut rows = Vec::new();
+    let started = Instant::now();
+
+    eprintln!(
+        "bench: paper-complete-10, Table 1 (Z {}, N_c {}, K {}, M {})",
+        table1.ants,
+        table1.iterations,
+        problem.instance.horizon,
+        problem.instance.uav_count()
+    );
+    let one = pool(1);
+    let t1 = time_ms(reps, |i| {
+        one.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
+    });
+    let m1 = median(&t1);
+    rows.push(Row {
+        figure: "full Table 1 OMACO run, 1 thread".into(),
+        target: "< 20 ms".into(),
+        measured: format!("{m1:.1} ms"),
+        spread: format!("{:.1}–{:.1} ms", t1[0], t1[t1.len() - 1]),
+        pass: m1 < 20.0,
+    });
+    let two = pool(2);
+    let t2 = time_ms(reps, |i| {
+        two.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
+    });
+    let m2 = median(&t2);
+    rows.push(Row {
+        figure: "same, 2 threads: speed-up".into(),
+        target: "≥ 1.7×".into(),
+        measured: format!("{:.2}× ({m2:.1} ms)", m1 / m2),
+        spread: format!("{:.1}–{:.1} ms", t2[0], t2[t2.len() - 1]),
+        pass: m1 / m2 >= 1.7,
+    });
+    let constructions = table1.ants * table1.iterations;
+    let random =
+        omaco_solver::planners::with_rollouts("random", constructions).context("random planner")?;
+    let tr = time_ms(reps, |i| {
+        one.install(|| random.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
+    });
+    let mr = median(&tr);
+    rows.push(Row {
+        figure: format!("OMACO / random planner, {constructions} constructions each, 1 thread"),
+        target: "≤ 3×".into(),
+        measured: format!("{:.2}× (random {mr:.1} ms)", m1 / mr),
+        spread: format!("{:.1}–{:.1} ms", tr[0], tr[tr.len() - 1]),
+        pass: m1 / mr <= 3.0,
+    });
+
+    eprintln!("bench: scale case in a child process");
+    let exe = std::env::current_exe()?;
+    let scale_args: Vec<String> = if quick {
+        vec![
+            "bench-child".into(),
+            "300".into(),
+            "15".into(),
+            "10000".into(),
+            "4".into(),
+            "5".into(),
+        ]
+    } else {
+        vec![
+            "bench-child".into(),
+            "1000".into(),
+            "50".into(),
+            "50000".into(),
+            "8".into(),
+            "20".into(),
+        ]
+    };
+    let out = std::process::Command::new(&exe)
+        .args(&scale_args)
+        .output()?;
+    if !out.status.success() {
+        bail!(
+            "scale child failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let text = String::from_utf8(out.stdout)?;
+    let mut fields = text.split_whitespace();
+    let wall: f64 = fields.next().context("child wall time")?.parse()?;
+    let rss_kib: f64 = fields.next().context("child memory")?.parse()?;
+    let gen_ms: f64 = fields.next().context("child generation time")?.parse()?;
+    let desc = format!(
+        "geometric site {} nodes, {} UAVs, K {}, Z {}, N_c {}, all threads",
+        scale_args[1], scale_args[2], scale_args[3], scale_args[4], scale_args[5]
+    );
+    rows.push(Row {
+        figure: format!("{desc}: solve wall time"),
+        target: "< 10 s".into(),
+        measured: format!("{:.2} s", wall / 1e3),
+        spread: format!("(site generated in {:.2} s)", gen_ms / 1e3),
+        pass: wall < 10_000.0,
+    });
+    rows.push(Row {
+        figure: format!("{desc}: peak memory"),
+        target: "< 1 GiB".into(),
+        measured: format!("{:.0} MiB", rss_kib / 1024.0),
+        spread: "VmHWM of the child".into(),
+        pass: rss_kib < 1024.0 * 1024.0,
+    });
+
+    eprintln!("bench: scaling series");
+    let base = if quick {
+        (100usize, 5usize, 1000usize, 2usize)
+    } else {
+        (200, 10, 5000, 4)
+    };
+    let iterations = 3;
+    let series_reps = if quick { 1 } else { 3 };
+    let measure = |n: usize, m: usize, k: usize, z: usize| -> Result<f64> {
+        let s = generate(&Spec::new(Kind::Geometric, n, m, k, 1))?;
+        let p: Problem = s.problem()?;
+        let planner = omaco(ColonyParams {
+            ants: z,
+            iterations,
+            ..table1
+        });
+        let t = time_ms(series_reps, |i| {
+            one.install(|| planner.plan(&p, i as u64 + 1, &mut Silent).unwrap());
+        });
+        Ok(median(&t))
+    };
+    let (bn, bm, bk, bz) = base;
+    let mut series = Vec::new();
+    for (name, xs) in [
+        ("K", [bk / 2, bk, bk * 2, bk * 4]),
+        ("M", [bm / 2, bm, bm * 2, bm * 4]),
+        ("Z", [bz / 2, bz, bz * 2, bz * 4]),
+        ("N", [bn / 2, bn, bn * 2, bn * 4]),
+    ] {
+        let mut pts = Vec::new();
+        for &x in &xs {
+            let (n, m, k, z) = match name {
+                "K" => (bn, bm, x, bz),
+                "M" => (bn, x, bk, bz),
+                "Z" => (bn, bm, bk, x),
+                _ => (x, bm, bk, bz),
+            };
+            pts.push((x as f64, measure(n, m, k, z)?));
+        }
+        let s = slope(&pts);
+        rows.push(Row {
+            figure: format!("time against {name} (log-log slope)"),
+            target: "0.9–1.2".into(),
+            measured: format!("{s:.2}"),
+            spread: pts
+                .iter()
+                .map(|(x, t)| format!("{x}: {t:.0} ms"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            pass: (0.9..=1.2).contains(&s),
+        });
+        series.push((name, pts));
+    }
+
+    let mut table =
+        String::from("| figure | target | measured (median) | spread | |\n|---|---|---|---|---|\n");
+    for r in &rows {
+        let _ = writeln!(
+            table,
+            "| {} | {} | {} | {} | {} |",
+            r.figure,
+            r.target,
+            r.measured,
+            r.spread,
+            if r.pass { "pass" } else { "short" }
+        );
+    }
+    println!("{table}");
+    println!("bench took {:.0} s", started.elapsed().as_secs_f64());
+    if write_doc && !quick {
+        let doc = root.join("docs").join("performance.md");
+        let mut s = String::from(
+            "# Performance\n\nWritten by `cargo xtask bench`; the numbers are those of the run below, not edited.\n\n",
+        );
+        let _ = writeln!(s, "Machine: {}.\n", machine());
+        let _ = writeln!(
+            s,
+            "Scaling series: geometric sites at fixed density, base N {bn}, M {bm}, K {bk}, Z {bz}, {iterations} iterations, one thread, median of {series_reps}.\n"
+        );
+        s.push_str(&table);
+        std::fs::write(&doc, s)?;
+        println!("wrote {}", doc.display());
+    }
+    Ok(())
+}
+
+/// The scale case, run as `xtask bench-child N M K Z NC`: prints wall ms, VmHWM KiB and
+/// generation ms.
+pub fn child(args: &[String]) -> Result<()> {
+    let num = |i: usize| -> Result<usize> {
+        args.get(i)
+            .context("bench-child N M K Z NC")?
+            .parse()
+            .context("a number")
+    };
+    let (n, m, k, z, nc) = (num(0)?, num(1)?, num(2)?, num(3)?, num(4)?);
+    let t = Instant::now();
+    let s = generate(&Spec::new(Kind::Geometric, n, m, k, 1))?;
+    let problem = s.problem()?;
+    let gen_ms = t.elapsed().as_secs_f64() * 1e3;
+    let planner = omaco(ColonyParams {
+        ants: z,
+        iterations: nc,
+        ..ColonyParams::default()
+    });
+    let t = Instant::now();
+    let out = planner.plan(&problem, 1, &mut Silent)?;
+    let wall = t.elapsed().as_secs_f64() * 1e3;
+    let report = omaco_model::check(&problem.instance, &out.plan);
+    if !report.violations.is_empty() && out.history.forced_in_plan == 0 {
+        bail!("the scale plan breaks a constraint without a forced move");
+    }
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let hwm = status
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .unwrap_or("0");
+    println!("{wall} {hwm} {gen_ms}");
+    Ok(())
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let mem = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .next()
+                .map(|l| l.split_whitespace().nth(1).unwrap_or("0").to_string())
+        })
+        .and_then(|k| k.parse::<f64>().ok())
+        .map_or("unknown".into(), |k| {
+            format!("{:.0} GiB", k / 1024.0 / 1024.0)
+        });
+    format!("{cpu}, {cores} cores available, {mem} memory")
+}
