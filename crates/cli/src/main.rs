@@ -1,1 +1,44 @@
-fn main() {}
+//! `omaco`: plan, check, evaluate, compare, draw and export multi-UAV persistent-monitoring
+//! plans (user guide: `docs/cli.md`).
+//!
+//! Exit codes: 0 success; 1 `verify` found violations or claims that do not hold; 2 bad
+//! input of any kind (one line on stderr, `omaco: error: ...`). Library errors become
+//! messages in one place, [`errors`].
+
+mod args;
+mod cmd_compare;
+mod cmd_evaluate;
+mod cmd_export;
+mod cmd_import;
+mod cmd_plot;
+mod cmd_solve;
+mod cmd_verify;
+mod common;
+mod errors;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use args::{Cli, Command};
+
+fn main() -> ExitCode {
+    errors::install_panic_hook();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return errors::clap_exit(e),
+    };
+    let result = match cli.command {
+        Command::Solve(a) => cmd_solve::run(a),
+        Command::Verify(a) => cmd_verify::run(a),
+        Command::Evaluate(a) => cmd_evaluate::run(a),
+        Command::Compare(a) => cmd_compare::run(a),
+        Command::Plot(a) => cmd_plot::run(a),
+        Command::Export(a) => cmd_export::run(a),
+        Command::ImportGraph(a) => cmd_import::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => errors::report(&e),
+    }
+}

@@ -37,6 +37,11 @@ pub enum Layout {
     Shared,
 }
 
+/// Most ants a colony accepts.
+pub const MAX_ANTS: usize = 10_000;
+/// Most iterations a colony accepts.
+pub const MAX_ITERATIONS: usize = 10_000_000;
+
 /// Numbers of Table 1 that the colony uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColonyParams {
@@ -88,6 +93,16 @@ impl ColonyParams {
         }
         if self.iterations == 0 {
             return bad("iterations", "0 (must be >= 1)".into());
+        }
+        // Bounds that keep a typo from exhausting memory (one plan buffer per ant).
+        if self.ants > MAX_ANTS {
+            return bad("ants", format!("{} (at most {MAX_ANTS})", self.ants));
+        }
+        if self.iterations > MAX_ITERATIONS {
+            return bad(
+                "iterations",
+                format!("{} (at most {MAX_ITERATIONS})", self.iterations),
+            );
         }
         if !(self.rho > 0.0 && self.rho <= 1.0) {
             return bad("rho", format!("{} (must lie in (0, 1])", self.rho));

@@ -1,14 +1,150 @@
 //! Planners beyond the colony family, behind the same [`crate::Planner`] trait.
-//! PLACEHOLDER: being written.
+//!
+//! Every planner here supplies only a [`Policy`]; plans are flown by the shared
+//! [`Builder`], so feasibility, whole edges, taboo, target exclusion and forced-move
+//! counting are the rules of `model.md` for all of them. What they are and where they come
+//! from: `docs/planners.md`.
+//!
+//! - [`Random`] (`random`): a uniform choice among the allowed neighbours.
+//! - [`Conscientious`] (`conscientious`, `heuristic-conscientious`): the neighbour that has
+//!   waited longest, alone or with a closeness term (the reactive agents of the patrolling
+//!   literature).
+//! - [`GreedyOverdue`] (`greedy-overdue`): the largest pseudo-overdue (18) per metre.
+//! - [`Cyclic`] (`cyclic`): one closed tour over all task nodes, the UAVs spread along it.
+//! - [`Markov`] (`markov`, `markov-rate`): a Markov chain on the task graph, the
+//!   maximal-entropy random walk or a chain whose visit rates follow 1/T_i.
+//!
+//! The stochastic ones take `rollouts` constructions (default 1), rollout r drawing from
+//! [`rng::stream`]`(seed, 0, r)`, run in parallel in chunks and ranked in rollout order by
+//! [`crate::better`]; one rollout is one round of [`History::best_per_iteration`]. The
+//! scenario's `[solver]` table carries nothing these planners use (its `seed` is the
+//! caller's): `rollouts` stays 1 unless a constructor or [`with_rollouts`] sets it.
 
-use omaco_model::SolverTable;
+mod cyclic;
+mod markov;
+mod reactive;
 
-use crate::Planner;
+use omaco_model::{Costs, Plan, Problem, SolverTable};
+use rayon::prelude::*;
+
+use crate::rules::{BuildStats, Builder, Policy};
+use crate::{Error, History, Observer, Outcome, Planner, rng};
+
+pub use cyclic::Cyclic;
+pub use markov::{Chain, Markov, TransitionMatrix, Weighting};
+pub use reactive::{Conscientious, GreedyOverdue, Random};
 
 /// Names of the planners of this module.
-pub const NAMES: &[&str] = &[];
+pub const NAMES: &[&str] = &[
+    "random",
+    "conscientious",
+    "heuristic-conscientious",
+    "greedy-overdue",
+    "cyclic",
+    "markov",
+    "markov-rate",
+];
 
-/// The planner of this module called `name`, if any.
-pub fn lookup(_name: &str, _table: &SolverTable) -> Option<Box<dyn Planner>> {
-    None
+/// The planner of this module called `name`, if any, with its default parameters (one
+/// rollout). The `[solver]` table has no field these planners read.
+pub fn lookup(name: &str, _table: &SolverTable) -> Option<Box<dyn Planner>> {
+    with_rollouts(name, 1)
+}
+
+/// The planner called `name` with `rollouts` constructions, e.g. as many as a colony run
+/// makes (ants × iterations), for a comparison at equal effort.
+pub fn with_rollouts(name: &str, rollouts: usize) -> Option<Box<dyn Planner>> {
+    Some(match name {
+        "random" => Box::new(Random::new(rollouts)),
+        "conscientious" => Box::new(Conscientious::new(rollouts)),
+        "heuristic-conscientious" => Box::new(Conscientious::heuristic(rollouts)),
+        "greedy-overdue" => Box::new(GreedyOverdue::new(rollouts)),
+        "cyclic" => Box::new(Cyclic::new(rollouts)),
+        "markov" => Box::new(Markov::new(Chain::MaxEntropy, rollouts)),
+        "markov-rate" => Box::new(Markov::new(Chain::Rate, rollouts)),
+        _ => return None,
+    })
+}
+
+/// Rollouts run in parallel this many at a time; ranking and observer calls follow, in
+/// rollout order, so the chunk size never changes a result.
+const CHUNK: usize = 32;
+
+struct Slot<P> {
+    builder: Builder,
+    policy: P,
+    costs: Costs,
+}
+
+/// Refuses what no policy of this module can fly (on top of [`crate::check_problem`]).
+pub(crate) fn check(problem: &Problem, rollouts: usize) -> Result<(), Error> {
+    if rollouts == 0 {
+        return Err(Error::Parameter("rollouts = 0 (must be >= 1)".into()));
+    }
+    crate::check_problem(problem)?;
+    let g = &problem.graph;
+    if let Some(i) = (0..g.task_count() as u32).find(|&i| g.arcs(i).is_empty()) {
+        return Err(Error::Problem(format!("task node {i} has no edge")));
+    }
+    Ok(())
+}
+
+/// Builds `rollouts` plans with policies made by `make`, rollout r on stream
+/// (seed, 0, r), and keeps the best by [`crate::better`] (the first one on ties).
+pub(crate) fn run_rollouts<P, F>(
+    problem: &Problem,
+    seed: u64,
+    rollouts: usize,
+    exclusion: bool,
+    observer: &mut dyn Observer,
+    make: F,
+) -> Result<Outcome, Error>
+where
+    P: Policy + Send,
+    F: Fn() -> P,
+{
+    check(problem, rollouts)?;
+    let k = problem.instance.horizon;
+    let mut slots: Vec<Slot<P>> = (0..CHUNK.min(rollouts))
+        .map(|_| Slot {
+            builder: Builder::new(problem),
+            policy: make(),
+            costs: Costs::combine(0.0, 0.0, 1.0),
+        })
+        .collect();
+    let mut best: Option<(Costs, Vec<u32>, BuildStats)> = None;
+    let mut history = History::default();
+    let mut start = 0;
+    while start < rollouts {
+        let n = slots.len().min(rollouts - start);
+        slots[..n].par_iter_mut().enumerate().for_each(|(z, s)| {
+            let mut rng = rng::stream(seed, 0, (start + z) as u64);
+            s.costs = s.builder.build(problem, &mut s.policy, exclusion, &mut rng);
+        });
+        for (z, s) in slots[..n].iter().enumerate() {
+            let stats = s.builder.stats();
+            history.constructions += 1;
+            history.forced_total += stats.forced;
+            if best
+                .as_ref()
+                .is_none_or(|(c, _, bs)| crate::better(&s.costs, stats.forced, c, bs.forced))
+            {
+                best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
+                history.best_iteration = start + z + 1;
+            }
+            let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
+            history.best_per_iteration.push(best_j);
+            observer.on_iteration(start + z + 1, rollouts, best_j);
+        }
+        start += n;
+    }
+    let (costs, flat, stats) = best.expect("at least one rollout ran");
+    history.forced_in_plan = stats.forced;
+    history.taboo_released = stats.taboo_released;
+    history.lock_released = stats.lock_released;
+    Ok(Outcome {
+        plan: Plan::new(flat.chunks(k).map(<[u32]>::to_vec).collect()),
+        costs,
+        history,
+    })
 }

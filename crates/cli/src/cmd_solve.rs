@@ -1,0 +1,150 @@
+//! `omaco solve`: plan a scenario, write the plan file, print a summary.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Error;
+use omaco_model::{PlanFile, PlannerInfo};
+
+use crate::args::SolveArgs;
+use crate::common::{self, Effort, Progress};
+use crate::errors::{self, PlannerSource};
+
+pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
+    let loaded = common::load_scenario(a.scenario.as_deref())?;
+    let scenario = &loaded.scenario;
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("{}.plan.json", common::file_stem(&scenario.name)))
+    });
+    errors::writable_file(&out, "--out")?;
+    let problem = common::problem(&loaded)?;
+    let table = &scenario.solver;
+    let (name, from) = match (&a.planner, &table.name) {
+        (Some(p), _) => (p.clone(), PlannerSource::Flag("--planner")),
+        (None, Some(p)) => (p.clone(), PlannerSource::Scenario(&loaded.source)),
+        (None, None) => ("omaco".to_string(), PlannerSource::Flag("--planner")),
+    };
+    let seed = a.seed.or(table.seed).unwrap_or(1);
+    let effort = Effort {
+        ants: a.ants,
+        iterations: a.iterations,
+        rollouts: a.rollouts,
+    };
+    let planner = common::make_planner(&name, table, effort, from, &loaded.source)?;
+    let colony = common::is_colony(planner.as_ref());
+    if !a.quiet {
+        if colony && a.rollouts.is_some() {
+            eprintln!("omaco: note: --rollouts is for non-colony planners; {name} ignores it");
+        }
+        if !colony && (a.ants.is_some() || a.iterations.is_some()) {
+            eprintln!(
+                "omaco: note: --ants and --iterations are for the colony planners; {name} \
+                 ignores them (use --rollouts)"
+            );
+        }
+    }
+
+    let mut progress = Progress {
+        bar: common::progress_bar(a.quiet, "iterations"),
+    };
+    let started = Instant::now();
+    let outcome = common::in_pool(a.threads, || planner.plan(&problem, seed, &mut progress))?;
+    let elapsed = started.elapsed();
+    progress.bar.finish_and_clear();
+    let outcome = outcome.map_err(|e| errors::solver(e, from))?;
+
+    let instance = &problem.instance;
+    let file = PlanFile::new(
+        instance,
+        &outcome.plan,
+        PlannerInfo {
+            name: planner.name().to_string(),
+            seed,
+            params: planner.params(),
+        },
+        outcome.history.forced_in_plan,
+    );
+    file.write(&out).map_err(|e| match e {
+        omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
+        other => errors::plan_file(other),
+    })?;
+
+    let m = &file.metrics;
+    let eval = omaco_model::evaluate(instance, &outcome.plan);
+    let worst = eval.worst_node(instance);
+    let ws = &eval.per_node[worst];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "scenario      {} ({}; {} task nodes, {} UAVs, K = {} steps of {} s)",
+        scenario.name,
+        loaded.source,
+        instance.task_count,
+        instance.uav_count(),
+        instance.horizon,
+        common::secs(instance.step_seconds)
+    );
+    let params = file.planner.params.clone();
+    let effort = if colony {
+        format!(
+            " (ants {}, iterations {})",
+            params
+                .get("ants")
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
+            params
+                .get("iterations")
+                .map(|v| v.to_string())
+                .unwrap_or_default()
+        )
+    } else if let Some(r) = params.get("rollouts") {
+        format!(" (rollouts {r})")
+    } else {
+        String::new()
+    };
+    let _ = writeln!(s, "planner       {}{effort}", file.planner.name);
+    let _ = writeln!(s, "seed          {seed}");
+    let _ = writeln!(s, "J1            {}", common::cost(eval.costs.j1));
+    let _ = writeln!(s, "J2            {}", common::cost(eval.costs.j2));
+    let _ = writeln!(
+        s,
+        "J             {}  (w = {})",
+        common::cost(eval.costs.j),
+        instance.cost.weight
+    );
+    let _ = writeln!(s, "min entropy   {:.4}", eval.costs.min_entropy);
+    let _ = writeln!(
+        s,
+        "worst node    {}: max period {} s vs T = {} s{}",
+        instance.labels[ws.index],
+        common::secs(ws.max_period),
+        common::secs(instance.periods[ws.index]),
+        if ws.overdue > 0.0 {
+            format!(" (overdue {} s)", common::secs(ws.overdue))
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(s, "forced moves  {}", m.forced_moves);
+    let _ = writeln!(
+        s,
+        "violations    {}{}",
+        m.violations.len(),
+        if m.swaps > 0 {
+            format!(" (and {} edge swaps)", m.swaps)
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        s,
+        "time          {:.2} s (best found at iteration {})",
+        elapsed.as_secs_f64(),
+        outcome.history.best_iteration
+    );
+    let _ = writeln!(s, "plan          {}", out.display());
+    common::print(&s)?;
+    Ok(ExitCode::SUCCESS)
+}

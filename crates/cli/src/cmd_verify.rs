@@ -1,0 +1,80 @@
+//! `omaco verify`: the model's checker and evaluator on a plan file, from the file alone.
+
+use std::fmt::Write;
+use std::process::ExitCode;
+
+use anyhow::Error;
+
+use crate::args::VerifyArgs;
+use crate::common;
+use crate::errors::CHECK_FAILED;
+
+pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
+    let (file, instance) = common::read_plan(&a.plan)?;
+    let plan = file.plan();
+    let report = omaco_model::check(&instance, &plan);
+    let costs = omaco_model::costs(&instance, &plan);
+    let mismatches = file.mismatches(&instance);
+
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "plan          {} (scenario {}, planner {} seed {}, {} UAVs, K = {})",
+        a.plan.display(),
+        file.scenario,
+        file.planner.name,
+        file.planner.seed,
+        file.uavs.len(),
+        file.horizon
+    );
+    let _ = writeln!(s, "violations    {}", report.violations.len());
+    for v in &report.violations {
+        let step = v.step.map(|k| k.to_string()).unwrap_or_else(|| "-".into());
+        let uav = v.uav.map(|m| m.to_string()).unwrap_or_else(|| "-".into());
+        let _ = writeln!(
+            s,
+            "  constraint ({}) step {step} UAV {uav}: {}",
+            v.constraint, v.detail
+        );
+    }
+    let _ = writeln!(s, "edge swaps    {}", report.swaps.len());
+    for w in &report.swaps {
+        let _ = writeln!(
+            s,
+            "  step {}: UAVs {} and {} cross segment {}-{}",
+            w.step, w.uavs[0], w.uavs[1], w.nodes[0], w.nodes[1]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "costs         J1 {}  J2 {}  J {}  min entropy {:.4}  (recomputed, reading {})",
+        common::cost(costs.j1),
+        common::cost(costs.j2),
+        common::cost(costs.j),
+        costs.min_entropy,
+        instance.cost.reading.as_str()
+    );
+    let _ = writeln!(
+        s,
+        "forced moves  {} (as the file says)",
+        file.metrics.forced_moves
+    );
+    let _ = writeln!(s, "claims        {} mismatch(es)", mismatches.len());
+    for m in &mismatches {
+        let _ = writeln!(s, "  {m}");
+    }
+    let ok = report.violations.is_empty() && mismatches.is_empty();
+    let verdict = match (report.violations.is_empty(), mismatches.is_empty()) {
+        (true, true) => "OK: the plan satisfies constraints (2)-(6) and every claim holds",
+        (false, true) => "FAILED: the plan breaks constraints",
+        (true, false) => "FAILED: the file's claims do not hold",
+        (false, false) => "FAILED: the plan breaks constraints and the file's claims do not hold",
+    };
+    let _ = writeln!(s, "result        {verdict}");
+    common::print(&s)?;
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(CHECK_FAILED)
+    })
+}

@@ -1,0 +1,305 @@
+//! What several commands share: reading scenarios and plan files, making planners, the
+//! progress bar, thread pools, printing and staged writes of folders.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Error, anyhow};
+use indicatif::{ProgressBar, ProgressStyle};
+use omaco_model::{Instance, PlanFile, Problem, Scenario, SolverTable};
+use omaco_solver::{Observer, Planner};
+
+use crate::errors::{self, PlannerSource};
+
+/// The scenario `omaco solve` plans when none is given.
+pub const DEFAULT_SCENARIO: &str = "paper-complete-10";
+
+/// A scenario and how to name its file in messages.
+#[derive(Debug)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    /// The file as given, or `built-in NAME`.
+    pub source: String,
+}
+
+/// Reads the scenario: a file when `arg` names one that exists, else a built-in of that
+/// name, else the file's error; the built-in `paper-complete-10` when `arg` is `None`.
+pub fn load_scenario(arg: Option<&Path>) -> Result<Loaded, Error> {
+    let Some(path) = arg else {
+        let scenario = Scenario::builtin(DEFAULT_SCENARIO)
+            .ok_or_else(|| anyhow!("the built-in scenario {DEFAULT_SCENARIO} is missing"))?;
+        return Ok(Loaded {
+            scenario,
+            source: format!("built-in {DEFAULT_SCENARIO}"),
+        });
+    };
+    if !path.exists()
+        && let Some(name) = path.to_str()
+        && let Some(scenario) = Scenario::builtin(name)
+    {
+        return Ok(Loaded {
+            scenario,
+            source: format!("built-in {name}"),
+        });
+    }
+    let scenario = Scenario::from_path(path).map_err(|e| {
+        let e = errors::scenario(e);
+        if path.exists() {
+            e
+        } else {
+            anyhow!(
+                "{e}; built-in scenarios: {}",
+                Scenario::builtin_names().join(", ")
+            )
+        }
+    })?;
+    Ok(Loaded {
+        scenario,
+        source: path.display().to_string(),
+    })
+}
+
+/// The scenario's problem (its discretised graph).
+pub fn problem(loaded: &Loaded) -> Result<Problem, Error> {
+    loaded
+        .scenario
+        .problem()
+        .map_err(|e| errors::model(e, &loaded.source))
+}
+
+/// A plan file and the instance rebuilt from it alone.
+pub fn read_plan(path: &Path) -> Result<(PlanFile, Instance), Error> {
+    errors::expect_file(path, "plan file")?;
+    let file = PlanFile::read(path).map_err(errors::plan_file)?;
+    let instance = file
+        .instance(&path.display().to_string())
+        .map_err(errors::plan_file)?;
+    Ok((file, instance))
+}
+
+/// Settings a command line gives a planner on top of the scenario's `[solver]` table.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Effort {
+    pub ants: Option<usize>,
+    pub iterations: Option<usize>,
+    pub rollouts: Option<usize>,
+}
+
+/// The most ants a run may have: each ant holds a whole joint plan, and the solver
+/// allocates them all up front (the paper uses 15).
+pub const MAX_ANTS: usize = 10_000;
+
+/// Whether a planner is one of the colony family (it has ants and iterations).
+pub fn is_colony(p: &dyn Planner) -> bool {
+    p.params().contains_key("ants")
+}
+
+/// The planner `name` with the scenario's table (read from `source`), overridden by
+/// `effort`. `--rollouts`
+/// applies to the planners that take rollouts, `--ants` / `--iterations` to the colony.
+pub fn make_planner(
+    name: &str,
+    table: &SolverTable,
+    effort: Effort,
+    from: PlannerSource<'_>,
+    source: &str,
+) -> Result<Box<dyn Planner>, Error> {
+    let mut table = table.clone();
+    if effort.ants.is_some() {
+        table.ants = effort.ants;
+    }
+    if effort.iterations.is_some() {
+        table.iterations = effort.iterations;
+    }
+    if let Some(ants) = table.ants.filter(|&a| a > MAX_ANTS) {
+        let key = if effort.ants.is_some() {
+            "--ants".to_string()
+        } else {
+            format!("{source}: solver.ants")
+        };
+        return Err(anyhow!("{key}: {ants} ants, at most {MAX_ANTS}"));
+    }
+    let planner = omaco_solver::by_name(name, &table).map_err(|e| errors::solver(e, from))?;
+    if let Some(r) = effort.rollouts
+        && !is_colony(planner.as_ref())
+        && let Some(p) = omaco_solver::planners::with_rollouts(name, r)
+    {
+        return Ok(p);
+    }
+    Ok(planner)
+}
+
+/// Runs `f` in a pool of `threads` workers, or in rayon's global pool.
+pub fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
+    match threads {
+        None => Ok(f()),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .with_context(|| format!("--threads {t}: cannot start the thread pool"))?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// A progress bar on stderr, hidden with `quiet` or when stderr is not a terminal.
+pub fn progress_bar(quiet: bool, unit: &str) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(0);
+    let template = format!("{{elapsed_precise}} [{{wide_bar}}] {{pos}}/{{len}} {unit} {{msg}}");
+    if let Ok(style) = ProgressStyle::with_template(&template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Feeds a planner's iterations to a progress bar.
+#[derive(Debug)]
+pub struct Progress {
+    pub bar: ProgressBar,
+}
+
+impl Observer for Progress {
+    fn on_iteration(&mut self, iteration: usize, total: usize, best_j: f64) {
+        if self.bar.length() != Some(total as u64) {
+            self.bar.set_length(total as u64);
+        }
+        self.bar.set_position(iteration as u64);
+        self.bar.set_message(format!("best J {}", cost(best_j)));
+    }
+}
+
+/// A cost for people: 4 decimals, `inf` for +infinity.
+pub fn cost(x: f64) -> String {
+    if x.is_infinite() {
+        "inf".into()
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// Seconds without a useless fraction: `370`, `12.5`.
+pub fn secs(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.2}")
+    }
+}
+
+/// A JSON number, or `null` for a non-finite value.
+pub fn json_num(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// Prints to stdout; a closed pipe (`| head`) is not an error.
+pub fn print(text: &str) -> Result<(), Error> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(anyhow!("cannot write to stdout: {e}"))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A file name made of a scenario name: anything but letters, digits, `-`, `_` and `.`
+/// becomes `_`.
+pub fn file_stem(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s = s.trim_start_matches('.');
+    if s.is_empty() {
+        "scenario".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes the files of a folder through a staging folder, so that no file of `dir` is
+/// ever partial: `fill` writes into the staging folder and returns the names it wrote.
+/// When `dir` does not exist, the staging folder sits beside it and is renamed to `dir`
+/// (all or nothing); when it exists, the staging folder sits inside it and every file is
+/// renamed into place. On failure the staging folder is removed. Returns the paths in
+/// `dir`.
+pub fn write_folder(
+    dir: &Path,
+    fill: impl FnOnce(&Path) -> Result<Vec<String>, Error>,
+) -> Result<Vec<PathBuf>, Error> {
+    let exists = dir.is_dir();
+    if !exists && dir.exists() {
+        return Err(anyhow!(
+            "--out {}: is a file, expected a folder",
+            dir.display()
+        ));
+    }
+    // A short staging name, so that a long folder name still leaves room for it.
+    let stage_name = format!(".omaco-stage.{}.tmp", std::process::id());
+    let stage = if exists {
+        dir.join(&stage_name)
+    } else {
+        if dir.file_name().is_none() {
+            return Err(anyhow!("--out {}: not a folder name", dir.display()));
+        }
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !parent.is_dir() {
+            return Err(anyhow!(
+                "--out {}: folder {} does not exist",
+                dir.display(),
+                parent.display()
+            ));
+        }
+        parent.join(&stage_name)
+    };
+    let _ = std::fs::remove_dir_all(&stage);
+    std::fs::create_dir(&stage).map_err(|e| errors::write(dir, &e))?;
+    let result = (|| {
+        let names = fill(&stage)?;
+        if exists {
+            for n in &names {
+                std::fs::rename(stage.join(n), dir.join(n))
+                    .map_err(|e| errors::write(&dir.join(n), &e))?;
+            }
+        } else {
+            std::fs::rename(&stage, dir).map_err(|e| errors::write(dir, &e))?;
+        }
+        Ok(names.iter().map(|n| dir.join(n)).collect())
+    })();
+    if stage.exists() {
+        let _ = std::fs::remove_dir_all(&stage);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stems_and_numbers() {
+        assert_eq!(file_stem("paper-complete-10"), "paper-complete-10");
+        assert_eq!(file_stem("../a b"), "_a_b");
+        assert_eq!(file_stem(""), "scenario");
+        assert_eq!(secs(370.0), "370");
+        assert_eq!(secs(12.5), "12.50");
+        assert_eq!(cost(f64::INFINITY), "inf");
+    }
+}

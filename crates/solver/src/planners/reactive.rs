@@ -1,0 +1,284 @@
+//! One-step reactive planners: each decision looks only at the neighbours of the node the
+//! UAV stands on and at the shared waiting times f_{k,j}.
+
+use omaco_graph::{Arc, Discretised};
+use omaco_model::Problem;
+use serde_json::{Map, Value, json};
+
+use super::run_rollouts;
+use crate::rules::{Decision, Policy, Selection};
+use crate::{Error, Observer, Outcome, Planner};
+
+fn object(v: Value) -> Map<String, Value> {
+    match v {
+        Value::Object(m) => m,
+        _ => unreachable!("json! of an object"),
+    }
+}
+
+/// `random`: a uniform choice among the allowed task neighbours (the random reactive
+/// agent of the patrolling literature). No target exclusion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Random {
+    /// Constructions; the best one is returned.
+    pub rollouts: usize,
+    pub exclusion: bool,
+}
+
+impl Random {
+    /// `rollouts` constructions, e.g. Z · N_c to match a colony run.
+    pub fn new(rollouts: usize) -> Self {
+        Random {
+            rollouts,
+            exclusion: false,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Uniform;
+
+impl Policy for Uniform {
+    fn selection(&self) -> Selection {
+        Selection::Roulette
+    }
+
+    #[inline]
+    fn score(&mut self, _d: &Decision<'_>, _arc_index: usize, _arc: &Arc) -> f64 {
+        1.0
+    }
+}
+
+impl Planner for Random {
+    fn name(&self) -> &str {
+        "random"
+    }
+
+    fn params(&self) -> Map<String, Value> {
+        object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }))
+    }
+
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        run_rollouts(
+            problem,
+            seed,
+            self.rollouts,
+            self.exclusion,
+            observer,
+            || Uniform,
+        )
+    }
+}
+
+/// `conscientious`: the neighbour that has waited longest (largest f_{k,j}), ties broken
+/// by the stream. `heuristic-conscientious` (`heuristic = true`): the largest
+/// min–max-normalised waiting time plus min–max-normalised closeness over the neighbours,
+/// as Portugal & Rocha's HCR. Waiting times are the fleet's (shared idleness). No target
+/// exclusion by default, as the reactive agents have none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conscientious {
+    pub heuristic: bool,
+    pub rollouts: usize,
+    pub exclusion: bool,
+}
+
+impl Conscientious {
+    pub fn new(rollouts: usize) -> Self {
+        Conscientious {
+            heuristic: false,
+            rollouts,
+            exclusion: false,
+        }
+    }
+
+    pub fn heuristic(rollouts: usize) -> Self {
+        Conscientious {
+            heuristic: true,
+            ..Self::new(rollouts)
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Waiting;
+
+impl Policy for Waiting {
+    fn selection(&self) -> Selection {
+        Selection::Max
+    }
+
+    #[inline]
+    fn score(&mut self, d: &Decision<'_>, _arc_index: usize, arc: &Arc) -> f64 {
+        d.waiting(arc.to)
+    }
+}
+
+/// HCR's score: (w_j - w_min) / (w_max - w_min) + (d_max - d_ij) / (d_max - d_min) over
+/// all task neighbours of the current node; a term is 0 when its range is 0.
+#[derive(Debug)]
+struct Hcr<'a> {
+    graph: &'a Discretised,
+    /// (uav, step) of the cached ranges.
+    key: (usize, u32),
+    w: (f64, f64),
+    d: (f64, f64),
+}
+
+impl Policy for Hcr<'_> {
+    fn selection(&self) -> Selection {
+        Selection::Max
+    }
+
+    fn score(&mut self, dec: &Decision<'_>, _arc_index: usize, arc: &Arc) -> f64 {
+        if self.key != (dec.uav, dec.step) {
+            self.key = (dec.uav, dec.step);
+            let (mut w, mut d) = (
+                (f64::INFINITY, f64::NEG_INFINITY),
+                (f64::INFINITY, f64::NEG_INFINITY),
+            );
+            for a in self.graph.arcs(dec.from) {
+                let f = dec.waiting(a.to);
+                w = (w.0.min(f), w.1.max(f));
+                d = (d.0.min(a.length), d.1.max(a.length));
+            }
+            self.w = w;
+            self.d = d;
+        }
+        let ((wl, wh), (dl, dh)) = (self.w, self.d);
+        let idleness = if wh > wl {
+            (dec.waiting(arc.to) - wl) / (wh - wl)
+        } else {
+            0.0
+        };
+        let closeness = if dh > dl {
+            (dh - arc.length) / (dh - dl)
+        } else {
+            0.0
+        };
+        idleness + closeness
+    }
+
+    fn reset(&mut self, _uavs: usize) {
+        self.key = (usize::MAX, u32::MAX);
+    }
+}
+
+impl Planner for Conscientious {
+    fn name(&self) -> &str {
+        if self.heuristic {
+            "heuristic-conscientious"
+        } else {
+            "conscientious"
+        }
+    }
+
+    fn params(&self) -> Map<String, Value> {
+        let mut m = object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }));
+        if self.heuristic {
+            m.insert("normalisation".into(), json!("min-max"));
+            m.insert("distance".into(), json!("edge-length"));
+        }
+        m
+    }
+
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        if self.heuristic {
+            run_rollouts(
+                problem,
+                seed,
+                self.rollouts,
+                self.exclusion,
+                observer,
+                || Hcr {
+                    graph: &problem.graph,
+                    key: (usize::MAX, u32::MAX),
+                    w: (0.0, 0.0),
+                    d: (0.0, 0.0),
+                },
+            )
+        } else {
+            run_rollouts(
+                problem,
+                seed,
+                self.rollouts,
+                self.exclusion,
+                observer,
+                || Waiting,
+            )
+        }
+    }
+}
+
+/// `greedy-overdue`: the largest pseudo-overdue per metre, R_j / d_ij with
+/// R_j = f_{k,j} + c - T_j + T0 and T0 = max T (18): OMACO's greedy term alone, taken
+/// deterministically (ties by the stream). Target exclusion on by default, as in OMACO.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GreedyOverdue {
+    pub rollouts: usize,
+    pub exclusion: bool,
+}
+
+impl GreedyOverdue {
+    pub fn new(rollouts: usize) -> Self {
+        GreedyOverdue {
+            rollouts,
+            exclusion: true,
+        }
+    }
+}
+
+#[derive(Debug)]
+struct Overdue<'a> {
+    periods: &'a [f64],
+    t0: f64,
+}
+
+impl Policy for Overdue<'_> {
+    fn selection(&self) -> Selection {
+        Selection::Max
+    }
+
+    #[inline]
+    fn score(&mut self, d: &Decision<'_>, _arc_index: usize, arc: &Arc) -> f64 {
+        let j = arc.to;
+        (d.waiting(j) + d.step_seconds() - self.periods[j as usize] + self.t0) / arc.length
+    }
+}
+
+impl Planner for GreedyOverdue {
+    fn name(&self) -> &str {
+        "greedy-overdue"
+    }
+
+    fn params(&self) -> Map<String, Value> {
+        object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }))
+    }
+
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        let periods = &problem.instance.periods;
+        let t0 = periods.iter().copied().fold(0.0, f64::max);
+        run_rollouts(
+            problem,
+            seed,
+            self.rollouts,
+            self.exclusion,
+            observer,
+            || Overdue { periods, t0 },
+        )
+    }
+}
