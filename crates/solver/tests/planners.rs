@@ -262,25 +262,3 @@ fn paper10_cyclic_is_periodic_and_random_is_worst() {
         assert!(random >= j1, "{name}: mean J1 {j1} > random's {random}");
     }
 }
-
-#[test]
-fn dbg_big() {
-    for (n, complete) in [(120usize, true), (300, false)] {
-        let mut rng = omaco_solver::rng::stream(5, 0, 0);
-        let nodes: Vec<Node> = (0..n).map(|i| Node { id: format!("{i}"), x: rng.random_range(0.0..3000.0), y: rng.random_range(0.0..3000.0) }).collect();
-        let topology = if complete { Topology::complete(nodes).unwrap() } else {
-            let mut e = Vec::new();
-            for i in 1..n { e.push(EdgeInput { a: rng.random_range(0..i), b: i, length: None }); }
-            for _ in 0..n { let (a, b) = (rng.random_range(0..n), rng.random_range(0..n)); if a != b && !e.iter().any(|x: &EdgeInput| (x.a.min(x.b), x.a.max(x.b)) == (a.min(b), a.max(b))) { e.push(EdgeInput { a, b, length: None }); } }
-            Topology::new(nodes, &e).unwrap()
-        };
-        let base = (0..n).find(|&v| topology.degree(v) >= 3).unwrap();
-        let problem = Scenario { name: "big".into(), topology, complete, periods: vec![3000.0; n], segment_length: 40.0, speed: 8.0, starts: vec![base; 3], shared_start: true, steps: 3000, cost: CostSettings::default(), solver: SolverTable::default() }.problem().unwrap();
-        for name in names() {
-            let planner = by_name(name, &table(5, 4)).unwrap();
-            let t = std::time::Instant::now();
-            let out = planner.plan(&problem, 1, &mut Silent).unwrap();
-            println!("n {n} {name:>24}: J1 {:.3} H {:.3} forced {} {:?}", out.costs.j1, out.costs.min_entropy, out.history.forced_in_plan, t.elapsed());
-        }
-    }
-}

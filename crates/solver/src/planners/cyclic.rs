@@ -439,17 +439,25 @@ impl<'a> Tour<'a> {
         tour
     }
 
-    /// Steps a timed search looks ahead: one round and two edges.
-    fn lookahead(&self) -> usize {
+    /// Steps a timed search looks ahead: one round and two edges at the start; one gap
+    /// S/M and two edges when re-joining (enough to shift a phase by up to a gap, and it
+    /// bounds the search's memory, (steps + 1) · n per worker).
+    fn lookahead(&self, rejoin: bool) -> usize {
         let longest = self.walk.iter().map(|&a| self.arcs.arc(a).segments).max();
-        self.period as usize + 2 * longest.unwrap_or(1) as usize
+        let span = if rejoin {
+            (self.gap.ceil() as usize).min(self.period as usize)
+        } else {
+            self.period as usize
+        };
+        span + 2 * longest.unwrap_or(1) as usize
     }
 
     /// The ways onto the walk from `src`, reached at step `t0`, by the phase they give:
     /// `out[q]` = (steps, position) of the quickest way whose phase o_p - t0 - steps is
-    /// q mod S (steps = u64::MAX where none). Runs `timed`.
+    /// q mod S (steps = u64::MAX where none). Runs `timed`; t0 > 0 is a re-join, with
+    /// the shorter look-ahead.
     fn ways(&self, src: Source, t0: u64, tm: &mut Timed, out: &mut Vec<(u64, usize)>) {
-        self.arcs.timed(src, self.lookahead(), tm);
+        self.arcs.timed(src, self.lookahead(t0 > 0), tm);
         let sp = self.period;
         out.clear();
         out.resize(sp as usize, (u64::MAX, usize::MAX));

@@ -1,0 +1,139 @@
+//! Pins the plans of three seeds on both paper scenarios, for OMACO and classic ACO: their
+//! J (to the last bit) and a hash of their paths. An optimisation that changes behaviour
+//! fails here; a deliberate change of behaviour updates the table and says why in its
+//! commit.
+//!
+//! The runs use 15 ants and 20 iterations (Table 1 has 200) to keep the test quick; the
+//! code paths are the same.
+
+use omaco_model::{Scenario, SolverTable};
+use omaco_solver::{Silent, by_name};
+
+/// (scenario, planner, seed, J as f64 bits, plan fingerprint)
+const PINNED: &[(&str, &str, u64, u64, u64)] = &[
+    (
+        "paper-complete-10",
+        "omaco",
+        1,
+        0x3fcb226f0951fc5f,
+        0xfaf14d48126ef6aa,
+    ), // J = 0.21198833422747307
+    (
+        "paper-complete-10",
+        "omaco",
+        2,
+        0x3fcac23e7fb459c4,
+        0x034ca394f7ecaec6,
+    ), // J = 0.20905286059924155
+    (
+        "paper-complete-10",
+        "omaco",
+        3,
+        0x3fc8fa700d81420e,
+        0x652216ba60b24859,
+    ), // J = 0.1951427522603954
+    (
+        "paper-complete-10",
+        "aco",
+        1,
+        0x3fdea8cc35d2fb63,
+        0xbe0582cd1e14aee9,
+    ), // J = 0.47905259376778114
+    (
+        "paper-complete-10",
+        "aco",
+        2,
+        0x3fdf0e2fe514dc93,
+        0xd7a84f236f0b81fc,
+    ), // J = 0.4852409112094815
+    (
+        "paper-complete-10",
+        "aco",
+        3,
+        0x3fddc139fcd7724e,
+        0xb8f9d0258e1a3e85,
+    ), // J = 0.4649186104923374
+    (
+        "paper-incomplete-15",
+        "omaco",
+        1,
+        0x3fd0671d081cf222,
+        0xe58e45e9c2c19011,
+    ), // J = 0.25629354278842886
+    (
+        "paper-incomplete-15",
+        "omaco",
+        2,
+        0x3fd2776c50ef9bff,
+        0x93264cee9968b15a,
+    ), // J = 0.2885390081777927
+    (
+        "paper-incomplete-15",
+        "omaco",
+        3,
+        0x3fd2776c50ef9bff,
+        0xd91a956f66f16b30,
+    ), // J = 0.2885390081777927
+    (
+        "paper-incomplete-15",
+        "aco",
+        1,
+        0x3fd2776c50ef9bff,
+        0x33d99c637a1b16f0,
+    ), // J = 0.2885390081777927
+    (
+        "paper-incomplete-15",
+        "aco",
+        2,
+        0x3fd93e3317b662c6,
+        0xb4c9562ba9306392,
+    ), // J = 0.3944213611189692
+    (
+        "paper-incomplete-15",
+        "aco",
+        3,
+        0x3fd5359833adc7e2,
+        0xbc965e99cfcf97aa,
+    ), // J = 0.3313961510349356
+];
+
+fn run(scenario: &str, planner: &str, seed: u64) -> (f64, u64) {
+    let s = Scenario::builtin(scenario).expect("built-in scenario");
+    let problem = s.problem().expect("valid");
+    let table = SolverTable {
+        ants: Some(15),
+        iterations: Some(20),
+        ..s.solver.clone()
+    };
+    let p = by_name(planner, &table).expect("known planner");
+    let out = p.plan(&problem, seed, &mut Silent).expect("plans");
+    (out.costs.j, out.plan.fingerprint())
+}
+
+#[test]
+fn plans_of_three_seeds_are_pinned() {
+    let mut fresh = String::new();
+    let mut wrong = Vec::new();
+    for scenario in ["paper-complete-10", "paper-incomplete-15"] {
+        for planner in ["omaco", "aco"] {
+            for seed in 1..=3 {
+                let (j, hash) = run(scenario, planner, seed);
+                fresh.push_str(&format!(
+                    "    (\"{scenario}\", \"{planner}\", {seed}, 0x{:016x}, 0x{hash:016x}), // J = {j}\n",
+                    j.to_bits()
+                ));
+                match PINNED
+                    .iter()
+                    .find(|p| p.0 == scenario && p.1 == planner && p.2 == seed)
+                {
+                    Some(&(_, _, _, bits, h)) if bits == j.to_bits() && h == hash => {}
+                    _ => wrong.push(format!("{scenario} {planner} seed {seed}")),
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "plans changed for {wrong:?}; if the change is intended, the new table is:\n{fresh}"
+    );
+}
