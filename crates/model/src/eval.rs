@@ -42,7 +42,7 @@ impl Costs {
 }
 
 /// Per-task-node results, as `per_node` of the plan file.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NodeStats {
     pub index: usize,
     /// Steps at which the node is occupied, k = 1 included.
@@ -59,6 +59,8 @@ pub struct NodeStats {
     /// compares the open interval after the last visit too).
     pub overdue: f64,
     /// f_{K,i}: seconds from the last visit (or k = 1) to the end of the horizon.
+    /// Absent from files of other programs: read as 0 there.
+    #[serde(default)]
     pub tail: f64,
 }
 

@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use crate::{
-    CostSettings, Evaluation, Instance, Plan, Reading, Report, Violation, check, evaluate,
+    CostSettings, Evaluation, Instance, NodeStats, Plan, Reading, Report, Violation, check,
+    evaluate,
 };
 
 /// The format tag this version reads and writes.
@@ -78,17 +79,6 @@ pub struct UavEntry {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct NodeMetrics {
-    pub index: usize,
-    pub visits: u32,
-    pub periods: Vec<f64>,
-    pub max_period: f64,
-    pub mean_period: f64,
-    pub entropy: f64,
-    pub overdue: f64,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     pub j1: f64,
     /// `null` where +infinity.
@@ -96,7 +86,8 @@ pub struct Metrics {
     /// `null` where +infinity.
     pub j: Option<f64>,
     pub min_entropy: f64,
-    pub per_node: Vec<NodeMetrics>,
+    /// The model's per-node statistics (`tail`, f_{K,i}, is an addition to the format).
+    pub per_node: Vec<NodeStats>,
     pub violations: Vec<Violation>,
     /// Edge swaps (not a constraint of the paper; reported beside them).
     #[serde(default)]
@@ -139,19 +130,7 @@ impl Metrics {
             j2: finite(eval.costs.j2),
             j: finite(eval.costs.j),
             min_entropy: eval.costs.min_entropy,
-            per_node: eval
-                .per_node
-                .iter()
-                .map(|s| NodeMetrics {
-                    index: s.index,
-                    visits: s.visits,
-                    periods: s.periods.clone(),
-                    max_period: s.max_period,
-                    mean_period: s.mean_period,
-                    entropy: s.entropy,
-                    overdue: s.overdue,
-                })
-                .collect(),
+            per_node: eval.per_node.clone(),
             violations: report.violations.clone(),
             swaps: report.swaps.len(),
             forced_moves,
