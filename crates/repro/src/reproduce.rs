@@ -90,7 +90,7 @@ const MAPS: &[(&str, &str)] = &[
 ];
 
 /// Mean edge length, in metres, that the maps are scaled to (indoor maps are tiny).
-const MAP_MEAN_EDGE: f64 = 300.0;
+pub const MAP_MEAN_EDGE: f64 = 300.0;
 
 struct Ctx {
     out: PathBuf,
@@ -883,7 +883,9 @@ fn sensitivity(
     Ok([a, b])
 }
 
-fn map_scenarios() -> Result<Vec<Scenario>, ReproError> {
+/// The patrolling_sim maps as the comparison uses them: scaled to a mean edge of
+/// [`MAP_MEAN_EDGE`] metres, automatic periods, 3 UAVs, K = 500.
+pub fn map_scenarios() -> Result<Vec<Scenario>, ReproError> {
     let mut out = Vec::new();
     for (name, text) in MAPS {
         let unit = omaco_graph::patrolling_sim::parse(text, name, 1.0)?;
@@ -958,7 +960,7 @@ fn planner_comparison(
                 Summary::of(&series(&runs, Run::mean_visits)).pm(2),
                 Summary::of(&series(&runs, |r| r.outcome.costs.min_entropy)).pm(3),
                 Summary::of(&series(&runs, Run::intruder)).pm(3),
-                num(Summary::of(&series(&runs, |r| r.millis)).mean, 1),
+                num(Summary::of(&series(&runs, |r| r.millis)).mean, 2),
             ]);
             if problem.scenario.name == "paper-complete-10" {
                 clouds.push((
@@ -1163,6 +1165,12 @@ fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> Strin
     s
 }
 
+/// The hand-written reading of the claims that fail (`notes/discussion.md`).
+const DISCUSSION: &str = include_str!("notes/discussion.md");
+
+/// The hand-written reading of the privacy front (`notes/privacy-reading.md`).
+const PRIVACY_READING: &str = include_str!("notes/privacy-reading.md");
+
 fn claim_notes(c: &Claims) -> String {
     let failing: Vec<&str> = c
         .verdicts
@@ -1173,31 +1181,12 @@ fn claim_notes(c: &Claims) -> String {
     if failing.is_empty() {
         return "Every claim holds over the seeds.\n".into();
     }
-    let mut s = String::from("Claims that do not hold here:\n\n");
-    for f in failing {
-        let why = match f.chars().next() {
-            Some('2') => {
-                "on our layout the periods (350–390 s) leave slack for three UAVs, so even ACO's distance-driven tours often meet them; the paper's claim rests on one run on an unpublished layout."
-            }
-            Some('4') => {
-                "the first iteration's best of Z = 15 ants is already the best of many random constructions; with the greedy term OMACO's ants are better on average, but the best of 15 need not be."
-            }
-            Some('5') => {
-                "the iteration of the best depends on how long improvements keep coming; OMACO keeps improving J2 (entropy) late, so its best is not found earlier on our layout."
-            }
-            Some('6') => {
-                "visit counts are set mostly by the layout's edge lengths; both colonies fly similar distances per visit on our layout."
-            }
-            Some('7') => {
-                "longest repeated runs and following counts are similar for both colonies on our layout: target exclusion removes following in OMACO, but ACO's shared pheromone does not produce it either at Table 1's settings."
-            }
-            _ => "see the numbers above.",
-        };
-        let _ = writeln!(s, "- **{f}**: {why}");
-    }
-    s.push_str(
-        "\nThese readings are our best explanation of the measured numbers, not tuned away.\n",
+    let mut s = format!(
+        "{} claim(s) do not hold here: {}.\n\n",
+        failing.len(),
+        failing.join("; ")
     );
+    s.push_str(DISCUSSION);
     s
 }
 
@@ -1217,11 +1206,6 @@ fn privacy_doc(opts: &Options, front: &[Study]) -> String {
     for f in front {
         let _ = writeln!(s, "{}\n![front]({})\n", f.table.to_markdown(), f.figure);
     }
-    s.push_str(
-        "## Reading\n\nThe paper calls OMACO's privacy \"strong\" on the strength of its period entropy alone. \
-         The intruder measure lets the reader judge that claim directly from the table above: a planner that both \
-         meets every period (x ≤ 1) and keeps the intruder's success low sits in the lower left. See the report's \
-         comparison for the numbers behind each point.\n",
-    );
+    s.push_str(PRIVACY_READING);
     s
 }

@@ -216,10 +216,11 @@ struct Slot {
     costs: Costs,
 }
 
-/// Orders results: fewer forced moves (a forced move may break a constraint), then lower
-/// J, then lower J1; infinities compare equal among themselves.
-pub(crate) fn better(a: &Costs, a_forced: usize, b: &Costs, b_forced: usize) -> bool {
-    let (fa, fb) = (a_forced > 0, b_forced > 0);
+/// Orders results: plans whose construction neither forced a move nor left a task node
+/// unvisited (either may break a constraint) first, then lower J, then lower J1;
+/// infinities compare equal among themselves.
+pub(crate) fn better(a: &Costs, a_stats: &BuildStats, b: &Costs, b_stats: &BuildStats) -> bool {
+    let (fa, fb) = (!a_stats.clean(), !b_stats.clean());
     (!fa && fb) || (fa == fb && (a.j < b.j || (a.j == b.j && a.j1 < b.j1)))
 }
 
@@ -412,7 +413,7 @@ impl<'p> ColonyRun<'p> {
             if self
                 .best
                 .as_ref()
-                .is_none_or(|(c, bs)| better(&slot.costs, s.forced, c, bs.forced))
+                .is_none_or(|(c, bs)| better(&slot.costs, &s, c, bs))
             {
                 self.best = Some((slot.costs, s));
                 self.best_paths.copy_from_slice(slot.builder.flat_paths());
@@ -466,6 +467,7 @@ impl<'p> ColonyRun<'p> {
         let (costs, stats) = self.best.expect("finish after at least one iteration");
         let mut history = self.history;
         history.forced_in_plan = stats.forced;
+        history.uncovered_in_plan = stats.uncovered;
         history.taboo_released = stats.taboo_released;
         history.lock_released = stats.lock_released;
         Outcome {

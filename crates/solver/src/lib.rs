@@ -62,6 +62,8 @@ pub struct History {
     pub forced_total: usize,
     /// Forced moves in the returned plan (the checker reports what they broke).
     pub forced_in_plan: usize,
+    /// Task nodes the returned plan never visits (the checker reports them as (3)).
+    pub uncovered_in_plan: usize,
     /// Decisions of the returned plan where the taboo was dropped (dead ends included).
     pub taboo_released: usize,
     /// Decisions of the returned plan where the lock was dropped.
@@ -134,8 +136,13 @@ pub(crate) fn check_problem(problem: &Problem) -> Result<(), Error> {
     Ok(())
 }
 
-/// Whether result `a` (with `a_forced` forced moves) ranks above `b`: plans without a
-/// forced move first, then lower J, then lower J1. Every planner ranks plans so.
-pub fn better(a: &Costs, a_forced: usize, b: &Costs, b_forced: usize) -> bool {
-    colony::better(a, a_forced, b, b_forced)
+/// Whether result `a` ranks above `b`: plans without a forced move and without an
+/// unvisited task node first, then lower J, then lower J1. Every planner ranks plans so.
+pub fn better(
+    a: &Costs,
+    a_stats: &rules::BuildStats,
+    b: &Costs,
+    b_stats: &rules::BuildStats,
+) -> bool {
+    colony::better(a, a_stats, b, b_stats)
 }

@@ -9,10 +9,14 @@
 //! 2. lock (target exclusion, optional): not a node another UAV is flying to;
 //! 3. feasibility: no arrival at a task node at the step another UAV arrives there, and no
 //!    flight on an edge another UAV is flying in the opposite direction (or in the same
-//!    direction from the same step, as UAVs leaving a shared base would).
+//!    direction from the same step, as UAVs leaving a shared base would);
+//! 4. look-ahead at dead ends: not into a dead-end corridor (a chain of degree-2 task
+//!    nodes ending at a node of degree 1) that another UAV is inside, since one of the two
+//!    would have to come back head-on.
 //!
-//! When nothing is allowed the taboo is dropped first, then the lock; a UAV that still has
-//! no feasible move takes the least conflicting one and the move is counted as forced.
+//! When nothing is allowed the taboo is dropped first, then the lock, then the dead-end
+//! look-ahead; a UAV that still has no feasible move takes the least conflicting one and
+//! the move is counted as forced.
 //! UAVs deciding at one step decide in index order, each seeing the earlier ones' choices.
 //!
 //! Waiting times are never stored per step: f_{k,j} is (k - last visit of j) · c.
@@ -92,6 +96,16 @@ pub struct BuildStats {
     pub taboo_released: usize,
     /// Decisions where the lock had to be dropped.
     pub lock_released: usize,
+    /// Task nodes never visited over the horizon (constraint (3)).
+    pub uncovered: usize,
+}
+
+impl BuildStats {
+    /// Neither a forced move nor an unvisited task node: nothing that may break a
+    /// constraint.
+    pub fn clean(&self) -> bool {
+        self.forced == 0 && self.uncovered == 0
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -100,6 +114,9 @@ struct Candidate {
     score: f64,
     conflicts: u32,
     locked: bool,
+    /// Flying into a dead-end corridor that another UAV is inside: whoever is deeper
+    /// must come back along it, head-on.
+    trap: bool,
     /// Allowed without releasing anything.
     free: bool,
 }
@@ -132,6 +149,7 @@ pub struct Builder {
     /// Step of each task node's last visit as an exact float: f_{k,j} = (k - last) c with
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
     last_visit: Vec<f64>,
+    corridors: Corridors,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -160,12 +178,14 @@ impl Builder {
             node_head: vec![NONE; n],
             node_next: vec![NONE; m],
             last_visit: vec![0.0; n],
+            corridors: Corridors::new(&problem.graph),
             candidates: vec![
                 Candidate {
                     local: 0,
                     score: 0.0,
                     conflicts: 0,
                     locked: false,
+                    trap: false,
                     free: false,
                 };
                 (0..n as u32)
@@ -263,6 +283,9 @@ impl Builder {
                 }
             }
         }
+        self.stats.uncovered = (0..inst.task_count)
+            .filter(|&i| self.evaluator.visits(i) == 0)
+            .count();
         self.evaluator.finish(inst)
     }
 
@@ -313,12 +336,18 @@ impl Builder {
                 o = self.edge_next[ou];
             }
             let taboo = prev == a.to;
+            let corridor = self.corridors.arc[base + local];
+            let trap = corridor != NONE
+                && self
+                    .corridors
+                    .occupied(&self.target, &self.edge, corridor, m);
             *c = Candidate {
                 local: local as u32,
                 score: policy.score(&d, base + local, a).max(0.0),
                 conflicts,
                 locked,
-                free: !taboo && !locked && conflicts == 0,
+                trap,
+                free: !taboo && !locked && !trap && conflicts == 0,
             };
             if c.free {
                 total += c.score;
@@ -345,8 +374,14 @@ impl Builder {
             c
         } else if let Some(c) = choose(cands, selection, rng, Candidate::is_free) {
             c
-        } else if let Some(c) = choose(cands, selection, rng, |c| !c.locked && c.conflicts == 0) {
+        } else if let Some(c) = choose(cands, selection, rng, |c| {
+            !c.locked && !c.trap && c.conflicts == 0
+        }) {
             self.stats.taboo_released += 1;
+            c
+        } else if let Some(c) = choose(cands, selection, rng, |c| !c.trap && c.conflicts == 0) {
+            self.stats.taboo_released += 1;
+            self.stats.lock_released += 1;
             c
         } else if let Some(c) = choose(cands, selection, rng, |c| c.conflicts == 0) {
             self.stats.taboo_released += 1;
@@ -394,6 +429,80 @@ impl Builder {
         if let Some(slot) = tail.first_mut() {
             *slot = a.to;
         }
+    }
+}
+
+impl Corridors {
+    /// Whether a UAV other than `m` is inside corridor `c`: standing on or flying to one of
+    /// its nodes (`target`), or flying one of its edges (`edge`). O(M), and only for arcs
+    /// that enter a corridor.
+    fn occupied(&self, target: &[u32], edge: &[u32], c: u32, m: usize) -> bool {
+        (0..target.len()).any(|o| {
+            o != m
+                && (self.node[target[o] as usize] == c
+                    || (edge[o] != NONE && self.edge[edge[o] as usize] == c))
+        })
+    }
+}
+
+/// Dead-end corridors of G: from every node of degree 1, the chain of degree-2 nodes up
+/// to the first node of degree 3 or more. A graph that is one path has none longer than
+/// its end edges (two ends would claim the same chain).
+#[derive(Debug, Clone)]
+struct Corridors {
+    /// Per task node: the corridor it lies in (the branch node at its mouth excluded).
+    node: Vec<u32>,
+    /// Per edge of G: the corridor it belongs to.
+    edge: Vec<u32>,
+    /// Per arc: the corridor it flies into, towards the dead end.
+    arc: Vec<u32>,
+}
+
+impl Corridors {
+    fn new(g: &omaco_graph::Discretised) -> Self {
+        let n = g.task_count();
+        let mut c = Corridors {
+            node: vec![NONE; n],
+            edge: vec![NONE; g.edges().len()],
+            arc: vec![NONE; g.arc_count()],
+        };
+        let mut id = 0u32;
+        for leaf in (0..n as u32).filter(|&v| g.arcs(v).len() == 1) {
+            // Walk inwards: (node, arc from the node further in towards it).
+            let mut chain = vec![leaf];
+            let mut prev = leaf;
+            let mut cur = g.arcs(leaf)[0].to;
+            while g.arcs(cur).len() == 2 && cur != leaf {
+                chain.push(cur);
+                let next = g
+                    .arcs(cur)
+                    .iter()
+                    .find(|a| a.to != prev)
+                    .map_or(prev, |a| a.to);
+                prev = cur;
+                cur = next;
+            }
+            if g.arcs(cur).len() == 1 {
+                // A path graph: keep only the end edge.
+                chain.truncate(1);
+                cur = g.arcs(leaf)[0].to;
+            }
+            if chain.iter().any(|&v| c.node[v as usize] != NONE) {
+                continue;
+            }
+            // chain[0] is the dead end; chain[t + 1] (or the mouth `cur`) leads into chain[t].
+            for (t, &v) in chain.iter().enumerate() {
+                c.node[v as usize] = id;
+                let outer = chain.get(t + 1).copied().unwrap_or(cur);
+                let base = g.arc_offset(outer);
+                if let Some(l) = g.arcs(outer).iter().position(|a| a.to == v) {
+                    c.arc[base + l] = id;
+                    c.edge[g.arcs(outer)[l].edge as usize] = id;
+                }
+            }
+            id += 1;
+        }
+        c
     }
 }
 
@@ -463,5 +572,81 @@ fn choose(
             Some(uniform(rng, &|c| ok(c) && c.score == best, ties))
         }
         Selection::Roulette => Some(uniform(rng, &|c| ok(c), count)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use omaco_graph::{Discretised, EdgeInput, Node, Topology};
+
+    use super::{Corridors, NONE};
+
+    /// A triangle 0-1-2 with an arm 2-3-4 (4 a dead end) and a leaf 5 on node 0.
+    fn graph() -> Discretised {
+        let nodes = (0..6)
+            .map(|i| Node {
+                id: i.to_string(),
+                x: (i * 100) as f64,
+                y: ((i * 37) % 5 * 60) as f64,
+            })
+            .collect();
+        let e = |a, b| EdgeInput { a, b, length: None };
+        let t = Topology::new(
+            nodes,
+            &[e(0, 1), e(1, 2), e(0, 2), e(2, 3), e(3, 4), e(0, 5)],
+        )
+        .unwrap();
+        Discretised::new(&t, 40.0).unwrap()
+    }
+
+    #[test]
+    fn corridors_run_from_dead_ends_to_the_first_branch() {
+        let g = graph();
+        let c = Corridors::new(&g);
+        let arc = |from: u32, to: u32| {
+            let l = g.arcs(from).iter().position(|a| a.to == to).unwrap();
+            c.arc[g.arc_offset(from) + l]
+        };
+        // Arm 2-3-4: nodes 3 and 4 are inside, 2 is the mouth.
+        assert_ne!(c.node[4], NONE);
+        assert_eq!(c.node[3], c.node[4]);
+        assert_eq!(c.node[2], NONE);
+        assert_eq!(arc(2, 3), c.node[4]);
+        assert_eq!(arc(3, 4), c.node[4]);
+        assert_eq!(arc(3, 2), NONE, "leaving a corridor is never a trap");
+        // Leaf 5 on node 0 is a corridor of its own.
+        assert_ne!(c.node[5], NONE);
+        assert_ne!(c.node[5], c.node[4]);
+        assert_eq!(arc(0, 5), c.node[5]);
+        // The triangle is not a dead end.
+        assert_eq!(arc(0, 1), NONE);
+        assert_eq!(arc(1, 2), NONE);
+        // Occupancy: a UAV flying to node 3 is inside the arm; one at node 1 is not.
+        let edge_23 = g.arcs(2).iter().find(|a| a.to == 3).unwrap().edge;
+        assert!(c.occupied(&[0, 3], &[NONE, edge_23], c.node[4], 0));
+        assert!(!c.occupied(&[0, 1], &[NONE, NONE], c.node[4], 0));
+        assert!(
+            !c.occupied(&[3, 1], &[edge_23, NONE], c.node[4], 0),
+            "itself does not count"
+        );
+    }
+
+    #[test]
+    fn a_path_graph_keeps_only_its_end_edges() {
+        let nodes = (0..4)
+            .map(|i| Node {
+                id: i.to_string(),
+                x: (i * 100) as f64,
+                y: 0.0,
+            })
+            .collect();
+        let e = |a, b| EdgeInput { a, b, length: None };
+        let t = Topology::new(nodes, &[e(0, 1), e(1, 2), e(2, 3)]).unwrap();
+        let g = Discretised::new(&t, 40.0).unwrap();
+        let c = Corridors::new(&g);
+        assert_ne!(c.node[0], NONE);
+        assert_ne!(c.node[3], NONE);
+        assert_eq!(c.node[1], NONE);
+        assert_eq!(c.node[2], NONE);
     }
 }

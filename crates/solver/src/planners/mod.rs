@@ -127,7 +127,7 @@ where
             history.forced_total += stats.forced;
             if best
                 .as_ref()
-                .is_none_or(|(c, _, bs)| crate::better(&s.costs, stats.forced, c, bs.forced))
+                .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
             {
                 best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
                 history.best_iteration = start + z + 1;
@@ -140,6 +140,7 @@ where
     }
     let (costs, flat, stats) = best.expect("at least one rollout ran");
     history.forced_in_plan = stats.forced;
+    history.uncovered_in_plan = stats.uncovered;
     history.taboo_released = stats.taboo_released;
     history.lock_released = stats.lock_released;
     Ok(Outcome {
