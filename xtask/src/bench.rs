@@ -263,6 +263,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "Scaling series: geometric sites at fixed density, base N {bn}, M {bm}, K {bk}, Z {bz}, {iterations} iterations, one thread, median of {series_reps}.\n"
         );
         s.push_str(&table);
+        s.push_str(include_str!("bench-notes.md"));
         std::fs::write(&doc, s)?;
         println!("wrote {}", doc.display());
     }

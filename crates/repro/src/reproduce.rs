@@ -930,6 +930,8 @@ fn planner_comparison(
         "mean visits",
         "min entropy",
         "intruder (τ = 0.5 T)",
+        "plans with a violation",
+        "forced moves per plan",
         "ms per run",
     ]);
     let mut clouds: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
@@ -960,6 +962,11 @@ fn planner_comparison(
                 Summary::of(&series(&runs, Run::mean_visits)).pm(2),
                 Summary::of(&series(&runs, |r| r.outcome.costs.min_entropy)).pm(3),
                 Summary::of(&series(&runs, Run::intruder)).pm(3),
+                runs.iter()
+                    .filter(|r| !r.report.violations.is_empty())
+                    .count()
+                    .to_string(),
+                num(Summary::of(&series(&runs, |r| r.outcome.history.forced_in_plan as f64)).mean, 2),
                 num(Summary::of(&series(&runs, |r| r.millis)).mean, 2),
             ]);
             if problem.scenario.name == "paper-complete-10" {

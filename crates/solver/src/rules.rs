@@ -314,33 +314,45 @@ impl Builder {
         // The usual case, in one pass: candidates that are neither taboo nor locked nor in
         // conflict, with their total score for the roulette.
         let (mut total, mut count) = (0.0, 0u32);
+        // Disjoint borrows held in locals: the loop then reads plain slices instead of
+        // reloading each Vec through `self` after every store to the candidates.
+        let (node_head, node_next, edge_head, edge_next) = (
+            &self.node_head[..],
+            &self.node_next[..],
+            &self.edge_head[..],
+            &self.edge_next[..],
+        );
+        let (arrive, from, depart) = (&self.arrive[..], &self.from[..], &self.depart[..]);
+        let (corridors, target, edge) = (&self.corridors, &self.target[..], &self.edge[..]);
+        let corridor_arcs = &corridors.arc[base..base + arcs.len()];
         let cands = &mut self.candidates[..arcs.len()];
         let prev = self.prev[m];
-        for (local, (a, c)) in arcs.iter().zip(cands.iter_mut()).enumerate() {
+        for (local, ((a, c), &corridor)) in arcs
+            .iter()
+            .zip(cands.iter_mut())
+            .zip(corridor_arcs)
+            .enumerate()
+        {
             let arrival = k0 + a.segments;
             let mut conflicts = 0;
-            let mut o = self.node_head[a.to as usize];
+            let mut o = node_head[a.to as usize];
             let locked = exclusion && o != NONE;
             while o != NONE {
-                if self.arrive[o as usize] == arrival {
+                if arrive[o as usize] == arrival {
                     conflicts += 1;
                 }
-                o = self.node_next[o as usize];
+                o = node_next[o as usize];
             }
-            let mut o = self.edge_head[a.edge as usize];
+            let mut o = edge_head[a.edge as usize];
             while o != NONE {
                 let ou = o as usize;
-                if self.from[ou] != i || self.depart[ou] == k0 {
+                if from[ou] != i || depart[ou] == k0 {
                     conflicts += 1;
                 }
-                o = self.edge_next[ou];
+                o = edge_next[ou];
             }
             let taboo = prev == a.to;
-            let corridor = self.corridors.arc[base + local];
-            let trap = corridor != NONE
-                && self
-                    .corridors
-                    .occupied(&self.target, &self.edge, corridor, m);
+            let trap = corridor != NONE && corridors.occupied(target, edge, corridor, m);
             *c = Candidate {
                 local: local as u32,
                 score: policy.score(&d, base + local, a).max(0.0),
