@@ -38,3 +38,36 @@ fn colonies_return_clean_plans_on_paper_scenarios_and_maps() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// On both paper scenarios with Table 1 parameters: OMACO's best J never rises over the
+/// iterations, and the same seed gives the same outcome on 1 and 2 threads.
+#[test]
+fn omaco_on_the_paper_scenarios_is_monotone_and_thread_independent() {
+    for name in Scenario::builtin_names() {
+        let s = Scenario::builtin(name).expect("built-in");
+        let problem = s.problem().expect("valid");
+        let p = by_name("omaco", &s.solver).expect("known");
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| p.plan(&problem, 11, &mut Silent).expect("plans"))
+        };
+        let one = run(1);
+        let two = run(2);
+        assert_eq!(one, two, "{name}: 1 and 2 threads differ");
+        let best = &one.history.best_per_iteration;
+        assert_eq!(best.len(), 200);
+        for (it, w) in best.windows(2).enumerate() {
+            assert!(
+                w[1] <= w[0],
+                "{name}: best J rose at iteration {}: {:?}",
+                it + 2,
+                w
+            );
+        }
+        assert_eq!(best[best.len() - 1], one.costs.j);
+        assert!(one.history.best_iteration >= 1 && one.history.best_iteration <= 200);
+    }
+}
