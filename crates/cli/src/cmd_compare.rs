@@ -86,10 +86,10 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
                 "{} ({}), seeds 1..={}\n\n",
                 loaded.scenario.name, loaded.source, a.seeds
             );
-            s.push_str(&stats::markdown(&rows));
+            s.push_str(&stats::markdown(&rows).to_markdown());
             s
         }
-        TableFormat::Csv => stats::csv(&rows),
+        TableFormat::Csv => stats::csv(&rows).to_csv(),
     };
     common::print(&table)?;
     Ok(ExitCode::SUCCESS)

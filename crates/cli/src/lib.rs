@@ -8,7 +8,8 @@
 //! - [`export`]: the waypoints of a plan (task nodes and corners) and the GeoJSON, QGC WPL
 //!   and CSV exports;
 //! - [`wpl`]: the QGroundControl `QGC WPL 110` writer and reader;
-//! - [`stats`]: the summary table of `omaco compare`.
+//! - [`stats`]: the summary table of `omaco compare`, on `omaco-repro`'s `Summary` and
+//!   `Table`.
 //!
 //! The library does no I/O and has no global state; the binary reads, writes and maps
 //! errors to messages and exit codes (the only place that uses `anyhow`).

@@ -1,9 +1,12 @@
 //! The summary table of `omaco compare`: one row per planner over its runs.
 //!
-//! Means and sample standard deviations (n - 1; 0 for one run) are taken over the finite
-//! values; an infinite J2 or J (a node with zero entropy) is counted apart, never averaged.
+//! Means and sample standard deviations (n - 1; 0 for one run) are
+//! [`omaco_repro::stats::Summary`]s of the finite values; an infinite J2 or J (a node with
+//! zero entropy) is counted apart, never averaged. The tables are
+//! [`omaco_repro::table::Table`]s.
 
-use std::fmt::Write;
+use omaco_repro::stats::Summary;
+use omaco_repro::table::{Table, num};
 
 /// What one run gave.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,49 +21,25 @@ pub struct Run {
     pub millis: f64,
 }
 
-/// Mean, sample standard deviation and count of the finite values, and the count of the
-/// infinite ones.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Moments {
-    pub mean: f64,
-    pub sd: f64,
-    pub finite: usize,
+/// A cost over the runs: the [`Summary`] of its finite values and the count of the others.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cost {
+    pub finite: Summary,
     pub infinite: usize,
 }
 
-impl Moments {
-    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
-        let mut finite = Vec::new();
-        let mut infinite = 0;
-        for v in values {
-            if v.is_finite() {
-                finite.push(v);
-            } else {
-                infinite += 1;
-            }
-        }
-        let n = finite.len();
-        if n == 0 {
-            return Moments {
-                mean: f64::NAN,
-                sd: f64::NAN,
-                finite: 0,
-                infinite,
-            };
-        }
-        let mean = finite.iter().sum::<f64>() / n as f64;
-        let sd = if n > 1 {
-            (finite.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
-        } else {
-            0.0
-        };
-        Moments {
-            mean,
-            sd,
-            finite: n,
-            infinite,
+impl Cost {
+    pub fn of(values: &[f64]) -> Self {
+        Cost {
+            finite: Summary::of(values),
+            infinite: non_finite(values),
         }
     }
+}
+
+/// How many of `values` are not finite, i.e. left out of [`Summary::of`].
+pub fn non_finite(values: &[f64]) -> usize {
+    values.iter().filter(|v| !v.is_finite()).count()
 }
 
 /// One planner's row.
@@ -68,9 +47,9 @@ impl Moments {
 pub struct Row {
     pub planner: String,
     pub runs: usize,
-    pub j1: Moments,
-    pub j2: Moments,
-    pub j: Moments,
+    pub j1: Cost,
+    pub j2: Cost,
+    pub j: Cost,
     pub worst_mean: f64,
     pub worst_max: f64,
     /// Share of runs with J1 = 0, in [0, 1].
@@ -84,69 +63,69 @@ impl Row {
     pub fn new(planner: &str, runs: &[Run]) -> Row {
         let n = runs.len();
         let share = |c: usize| if n == 0 { 0.0 } else { c as f64 / n as f64 };
+        let values = |f: fn(&Run) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
+        let worst = values(|r| r.worst_normalised);
         Row {
             planner: planner.to_string(),
             runs: n,
-            j1: Moments::of(runs.iter().map(|r| r.j1)),
-            j2: Moments::of(runs.iter().map(|r| r.j2)),
-            j: Moments::of(runs.iter().map(|r| r.j)),
-            worst_mean: Moments::of(runs.iter().map(|r| r.worst_normalised)).mean,
-            worst_max: runs
-                .iter()
-                .map(|r| r.worst_normalised)
-                .fold(f64::NAN, f64::max),
+            j1: Cost::of(&values(|r| r.j1)),
+            j2: Cost::of(&values(|r| r.j2)),
+            j: Cost::of(&values(|r| r.j)),
+            worst_mean: Summary::of(&worst).mean,
+            worst_max: worst.iter().copied().fold(f64::NAN, f64::max),
             j1_zero: share(runs.iter().filter(|r| r.j1 == 0.0).count()),
             infeasible: runs.iter().filter(|r| r.violations > 0).count(),
-            millis: Moments::of(runs.iter().map(|r| r.millis)).mean,
+            millis: Summary::of(&values(|r| r.millis)).mean,
         }
     }
 }
 
-fn num(x: f64) -> String {
-    if x.is_nan() {
-        "-".into()
-    } else if x.is_infinite() {
-        "inf".into()
-    } else {
-        format!("{x:.4}")
-    }
-}
+/// Decimals of the Markdown table.
+const DIGITS: usize = 4;
 
-fn pm(m: &Moments) -> String {
-    let mut s = if m.finite == 0 {
-        "inf".to_string()
-    } else {
-        format!("{} ± {}", num(m.mean), num(m.sd))
-    };
-    if m.infinite > 0 && m.finite > 0 {
-        let _ = write!(s, " ({} inf)", m.infinite);
+/// "mean ± sd" of the finite values, "(k inf)" after it when some were not; "inf" when
+/// none was finite.
+fn pm(c: &Cost) -> String {
+    if c.finite.n == 0 {
+        return "inf".into();
     }
-    s
+    let s = c.finite.pm(DIGITS);
+    if c.infinite > 0 {
+        format!("{s} ({} inf)", c.infinite)
+    } else {
+        s
+    }
 }
 
 /// The Markdown table.
-pub fn markdown(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "| planner | runs | J1 | J2 | J | worst p/T mean | worst p/T max | J1 = 0 | infeasible | ms/run |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
+pub fn markdown(rows: &[Row]) -> Table {
+    let mut t = Table::new([
+        "planner",
+        "runs",
+        "J1",
+        "J2",
+        "J",
+        "worst p/T mean",
+        "worst p/T max",
+        "J1 = 0",
+        "infeasible",
+        "ms/run",
+    ]);
     for r in rows {
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.0} % | {} | {:.1} |",
-            r.planner,
-            r.runs,
+        t.row([
+            r.planner.clone(),
+            r.runs.to_string(),
             pm(&r.j1),
             pm(&r.j2),
             pm(&r.j),
-            num(r.worst_mean),
-            num(r.worst_max),
-            100.0 * r.j1_zero,
-            r.infeasible,
-            r.millis
-        );
+            num(r.worst_mean, DIGITS),
+            num(r.worst_max, DIGITS),
+            format!("{:.0} %", 100.0 * r.j1_zero),
+            r.infeasible.to_string(),
+            format!("{:.1}", r.millis),
+        ]);
     }
-    out
+    t
 }
 
 fn csv_num(x: f64) -> String {
@@ -160,33 +139,32 @@ fn csv_num(x: f64) -> String {
 }
 
 /// The CSV table; an empty cell where a mean has no finite value.
-pub fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(
+pub fn csv(rows: &[Row]) -> Table {
+    let mut t = Table::new(
         "planner,runs,j1_mean,j1_sd,j2_mean,j2_sd,j2_infinite,j_mean,j_sd,j_infinite,\
-         worst_normalised_mean,worst_normalised_max,j1_zero_share,infeasible,ms_per_run\n",
+         worst_normalised_mean,worst_normalised_max,j1_zero_share,infeasible,ms_per_run"
+            .split(','),
     );
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            crate::export::csv_field(&r.planner),
-            r.runs,
-            csv_num(r.j1.mean),
-            csv_num(r.j1.sd),
-            csv_num(r.j2.mean),
-            csv_num(r.j2.sd),
-            r.j2.infinite,
-            csv_num(r.j.mean),
-            csv_num(r.j.sd),
-            r.j.infinite,
+        t.row([
+            r.planner.clone(),
+            r.runs.to_string(),
+            csv_num(r.j1.finite.mean),
+            csv_num(r.j1.finite.sd),
+            csv_num(r.j2.finite.mean),
+            csv_num(r.j2.finite.sd),
+            r.j2.infinite.to_string(),
+            csv_num(r.j.finite.mean),
+            csv_num(r.j.finite.sd),
+            r.j.infinite.to_string(),
             csv_num(r.worst_mean),
             csv_num(r.worst_max),
             csv_num(r.j1_zero),
-            r.infeasible,
-            csv_num(r.millis)
-        );
+            r.infeasible.to_string(),
+            csv_num(r.millis),
+        ]);
     }
-    out
+    t
 }
 
 #[cfg(test)]
@@ -206,15 +184,16 @@ mod tests {
     }
 
     #[test]
-    fn moments_count_infinities_apart() {
-        let m = Moments::of([1.0, 3.0, f64::INFINITY]);
+    fn costs_count_infinities_apart() {
+        let c = Cost::of(&[1.0, 3.0, f64::INFINITY]);
         assert_eq!(
-            (m.mean, m.sd, m.finite, m.infinite),
+            (c.finite.mean, c.finite.sd, c.finite.n, c.infinite),
             (2.0, 2f64.sqrt(), 2, 1)
         );
-        let one = Moments::of([5.0]);
-        assert_eq!((one.mean, one.sd), (5.0, 0.0));
-        assert!(Moments::of([]).mean.is_nan());
+        let one = Cost::of(&[5.0]);
+        assert_eq!((one.finite.mean, one.finite.sd), (5.0, 0.0));
+        assert!(Cost::of(&[]).finite.mean.is_nan());
+        assert_eq!(pm(&Cost::of(&[f64::INFINITY])), "inf");
     }
 
     #[test]
@@ -223,12 +202,12 @@ mod tests {
         assert_eq!(r.j1_zero, 0.5);
         assert_eq!(r.j2.infinite, 1);
         assert!((r.worst_max - 1.2).abs() < 1e-12);
-        let md = markdown(std::slice::from_ref(&r));
+        let md = markdown(std::slice::from_ref(&r)).to_markdown();
         assert!(
             md.contains("| omaco | 2 | 0.1000 ± 0.1414 | 0.5000 ± 0.0000 (1 inf) |"),
             "{md}"
         );
-        let c = csv(&[r]);
+        let c = csv(&[r]).to_csv();
         assert_eq!(c.lines().count(), 2);
         assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 15);
     }

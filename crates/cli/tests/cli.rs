@@ -20,7 +20,7 @@ const INCOMPLETE: &str = concat!(
 );
 const GRID: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/maps/patrolling_sim/grid.graph"
+    "/../../configs/maps/patrolling_sim/grid.graph"
 );
 
 /// Small colony settings that keep the suite fast.

@@ -209,18 +209,18 @@ pub fn idleness(instance: &Instance, plan: &Plan) -> Idleness {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{CostSettings, evaluate};
+pub(crate) mod test_util {
+    use crate::{CostSettings, Instance};
     use omaco_graph::Adjacency;
 
-    /// Line 0 - v3 - 1 - v4 - 2 (task nodes 0, 1, 2), c = 5 s.
-    fn line(horizon: usize, starts: Vec<u32>) -> Instance {
+    /// Line 0 - v3 - 1 - v4 - 2 (task nodes 0, 1, 2 at 80 m spacing, virtual nodes 3, 4
+    /// half-way), c = 5 s.
+    pub(crate) fn line(horizon: usize, periods: Vec<f64>, starts: Vec<u32>) -> Instance {
         Instance {
             name: "line".into(),
             task_count: 3,
             labels: vec!["a".into(), "b".into(), "c".into()],
-            periods: vec![40.0, 20.0, 40.0],
+            periods,
             positions: vec![
                 [0.0, 0.0],
                 [80.0, 0.0],
@@ -234,6 +234,17 @@ mod tests {
             starts,
             cost: CostSettings::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate;
+
+    /// [`test_util::line`] with T = 40, 20, 40 s.
+    fn line(horizon: usize, starts: Vec<u32>) -> Instance {
+        test_util::line(horizon, vec![40.0, 20.0, 40.0], starts)
     }
 
     fn close(a: f64, b: f64) -> bool {

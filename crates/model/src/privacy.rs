@@ -727,30 +727,7 @@ fn intrude(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::CostSettings;
-    use omaco_graph::Adjacency;
-
-    /// Line 0 - v3 - 1 - v4 - 2 (task nodes 0, 1, 2), c = 5 s.
-    fn line(horizon: usize, periods: Vec<f64>, starts: Vec<u32>) -> Instance {
-        Instance {
-            name: "line".into(),
-            task_count: 3,
-            labels: vec!["a".into(), "b".into(), "c".into()],
-            periods,
-            positions: vec![
-                [0.0, 0.0],
-                [80.0, 0.0],
-                [160.0, 0.0],
-                [40.0, 0.0],
-                [120.0, 0.0],
-            ],
-            adjacency: Adjacency::from_edges(5, &[(0, 3), (3, 1), (1, 4), (4, 2)]),
-            step_seconds: 5.0,
-            horizon,
-            starts,
-            cost: CostSettings::default(),
-        }
-    }
+    use crate::idleness::test_util::line;
 
     /// One UAV back and forth on the line: node 0 every 8 steps, node 1 every 4.
     fn shuttle(horizon: usize) -> Vec<u32> {

@@ -208,6 +208,23 @@ impl Policy for ColonyPolicy<'_> {
             w
         }
     }
+
+    fn score_all(&mut self, d: &Decision<'_>, base: usize, arcs: &[Arc], out: &mut [f64]) {
+        let layer = if self.per_uav { d.uav } else { 0 };
+        let start = layer * self.arcs + base;
+        let w = &self.weights[start..start + arcs.len()];
+        if self.greedy {
+            let (last, now) = d.last_and_now();
+            let c = d.step_seconds();
+            let r = &self.r_offset[base..base + arcs.len()];
+            for (((o, a), &w), &r) in out.iter_mut().zip(arcs).zip(w).zip(r) {
+                // The same expression as `score`, so that both give the same bits.
+                *o = w * ((now - last[a.to as usize]) * c + r);
+            }
+        } else {
+            out.copy_from_slice(w);
+        }
+    }
 }
 
 /// One ant's reusable slot: its builder and its last result.

@@ -55,6 +55,13 @@ pub struct Decision<'a> {
 }
 
 impl Decision<'_> {
+    /// The step of task node `j`'s last visit (0 when none since k = 1) and the current
+    /// step, as exact floats: f_{k,j} = (now - last) c.
+    #[inline]
+    pub fn last_and_now(&self) -> (&[f64], f64) {
+        (self.last_visit, self.now)
+    }
+
     /// f_{k,j}: seconds since task node `j` was last visited (or since k = 1).
     #[inline]
     pub fn waiting(&self, j: u32) -> f64 {
@@ -77,6 +84,15 @@ pub trait Policy {
 
     /// A non-negative score of flying `arc` from `d.from`.
     fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64;
+
+    /// Scores of all `arcs` of `d.from` (their flat indices start at `base`) into `out`, in
+    /// order. The default calls [`Policy::score`] per arc; a policy may do it in one tight
+    /// loop, as long as the values are the same.
+    fn score_all(&mut self, d: &Decision<'_>, base: usize, arcs: &[Arc], out: &mut [f64]) {
+        for (l, (a, o)) in arcs.iter().zip(out.iter_mut()).enumerate() {
+            *o = self.score(d, base + l, a);
+        }
+    }
 
     /// Told of every move taken, so that stateful policies (tours) can follow.
     fn chosen(&mut self, _d: &Decision<'_>, _arc_index: usize, _arc: &Arc) {}
@@ -150,6 +166,11 @@ pub struct Builder {
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
     last_visit: Vec<f64>,
     corridors: Corridors,
+    /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
+    /// conflict 8) and conflict count; full `Candidate`s only when the fast path fails.
+    scores: Vec<f64>,
+    flags: Vec<u8>,
+    conflicts: Vec<u32>,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -163,6 +184,10 @@ impl Builder {
         let m = problem.instance.uav_count();
         let k = problem.instance.horizon;
         let n = problem.graph.task_count();
+        let max_degree = (0..n as u32)
+            .map(|i| problem.graph.arcs(i).len())
+            .max()
+            .unwrap_or(0);
         Builder {
             horizon: k,
             uavs: m,
@@ -179,20 +204,10 @@ impl Builder {
             node_next: vec![NONE; m],
             last_visit: vec![0.0; n],
             corridors: Corridors::new(&problem.graph),
-            candidates: vec![
-                Candidate {
-                    local: 0,
-                    score: 0.0,
-                    conflicts: 0,
-                    locked: false,
-                    trap: false,
-                    free: false,
-                };
-                (0..n as u32)
-                    .map(|i| problem.graph.arcs(i).len())
-                    .max()
-                    .unwrap_or(0)
-            ],
+            scores: vec![0.0; max_degree],
+            flags: vec![0; max_degree],
+            conflicts: vec![0; max_degree],
+            candidates: Vec::with_capacity(max_degree),
             moves: Vec::with_capacity(k * m / 2 + 16),
             flown: vec![0.0; m],
             evaluator: Evaluator::new(&problem.instance),
@@ -313,9 +328,14 @@ impl Builder {
         };
         // The usual case, in one pass: candidates that are neither taboo nor locked nor in
         // conflict, with their total score for the roulette.
+        let len = arcs.len();
+        let scores = &mut self.scores[..len];
+        policy.score_all(&d, base, arcs, scores);
+        // The usual case, in one pass: candidates that are neither taboo nor locked nor a
+        // trap nor in conflict, with their total score for the roulette.
         let (mut total, mut count) = (0.0, 0u32);
-        // Disjoint borrows held in locals: the loop then reads plain slices instead of
-        // reloading each Vec through `self` after every store to the candidates.
+        let flags = &mut self.flags[..len];
+        let conflicts_of = &mut self.conflicts[..len];
         let (node_head, node_next, edge_head, edge_next) = (
             &self.node_head[..],
             &self.node_next[..],
@@ -324,14 +344,14 @@ impl Builder {
         );
         let (arrive, from, depart) = (&self.arrive[..], &self.from[..], &self.depart[..]);
         let (corridors, target, edge) = (&self.corridors, &self.target[..], &self.edge[..]);
-        let corridor_arcs = &corridors.arc[base..base + arcs.len()];
-        let cands = &mut self.candidates[..arcs.len()];
+        let corridor_arcs = &corridors.arc[base..base + len];
         let prev = self.prev[m];
-        for (local, ((a, c), &corridor)) in arcs
+        for ((((a, sc), fl), cf), &corridor) in arcs
             .iter()
-            .zip(cands.iter_mut())
+            .zip(scores.iter_mut())
+            .zip(flags.iter_mut())
+            .zip(conflicts_of.iter_mut())
             .zip(corridor_arcs)
-            .enumerate()
         {
             let arrival = k0 + a.segments;
             let mut conflicts = 0;
@@ -351,37 +371,55 @@ impl Builder {
                 }
                 o = edge_next[ou];
             }
-            let taboo = prev == a.to;
             let trap = corridor != NONE && corridors.occupied(target, edge, corridor, m);
-            *c = Candidate {
-                local: local as u32,
-                score: policy.score(&d, base + local, a).max(0.0),
-                conflicts,
-                locked,
-                trap,
-                free: !taboo && !locked && !trap && conflicts == 0,
-            };
-            if c.free {
-                total += c.score;
+            *sc = sc.max(0.0);
+            *cf = conflicts;
+            *fl = (prev == a.to) as u8
+                | (locked as u8) << 1
+                | (trap as u8) << 2
+                | ((conflicts > 0) as u8) << 3;
+            if *fl == 0 {
+                total += *sc;
                 count += 1;
             }
         }
-        let cands = &self.candidates[..arcs.len()];
         let selection = policy.selection();
         let fast =
             (selection == Selection::Roulette && count > 0 && total > 0.0 && total.is_finite())
                 .then(|| {
                     let mut r = rng.random::<f64>() * total;
                     let mut last = 0;
-                    for c in cands.iter().filter(|c| c.is_free()) {
-                        last = c.local as usize;
-                        r -= c.score;
-                        if r < 0.0 {
-                            break;
+                    for (l, (&sc, &fl)) in self.scores[..len]
+                        .iter()
+                        .zip(&self.flags[..len])
+                        .enumerate()
+                    {
+                        if fl == 0 {
+                            last = l;
+                            r -= sc;
+                            if r < 0.0 {
+                                break;
+                            }
                         }
                     }
                     last
                 });
+        // The rare cases work on full candidates.
+        if fast.is_none() {
+            self.candidates.clear();
+            for l in 0..len {
+                let fl = self.flags[l];
+                self.candidates.push(Candidate {
+                    local: l as u32,
+                    score: self.scores[l],
+                    conflicts: self.conflicts[l],
+                    locked: fl & 2 != 0,
+                    trap: fl & 4 != 0,
+                    free: fl == 0,
+                });
+            }
+        }
+        let cands = &self.candidates[..];
         let pick = if let Some(c) = fast {
             c
         } else if let Some(c) = choose(cands, selection, rng, Candidate::is_free) {

@@ -27,11 +27,11 @@ use std::collections::BinaryHeap;
 
 use omaco_graph::{Arc, Discretised};
 use omaco_model::Problem;
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
-use super::run_rollouts;
+use super::{Rollout, Rollouts};
 use crate::rules::{Decision, Policy, Selection};
-use crate::{Error, Observer, Outcome, Planner};
+use crate::{Error, Outcome};
 
 const NONE: u32 = u32::MAX;
 /// A node of a timed search reached from several nodes (or standing at the start).
@@ -63,39 +63,19 @@ impl Cyclic {
     }
 }
 
-impl Planner for Cyclic {
-    fn name(&self) -> &str {
+impl Rollout for Cyclic {
+    fn label(&self) -> &str {
         "cyclic"
     }
 
-    fn params(&self) -> Map<String, Value> {
-        match json!({
-            "rollouts": self.rollouts,
-            "exclusion": self.exclusion,
-            "tour": "nearest-neighbour+2-opt",
-            "metric": "steps",
-        }) {
-            Value::Object(m) => m,
-            _ => unreachable!(),
-        }
+    fn extra_params(&self) -> Value {
+        json!({ "tour": "nearest-neighbour+2-opt", "metric": "steps" })
     }
 
-    fn plan(
-        &self,
-        problem: &Problem,
-        seed: u64,
-        observer: &mut dyn Observer,
-    ) -> Result<Outcome, Error> {
-        super::check(problem, self.rollouts)?;
-        let tour = Tour::new(problem);
-        run_rollouts(
-            problem,
-            seed,
-            self.rollouts,
-            self.exclusion,
-            observer,
-            || Follow::new(&tour),
-        )
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error> {
+        run.check()?;
+        let tour = Tour::new(run.problem);
+        run.fly(|| Follow::new(&tour))
     }
 }
 

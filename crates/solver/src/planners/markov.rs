@@ -6,11 +6,11 @@
 use faer::{Mat, Side};
 use omaco_graph::{Arc, Discretised};
 use omaco_model::Problem;
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
-use super::run_rollouts;
+use super::{Rollout, Rollouts};
 use crate::rules::{Decision, Policy, Selection};
-use crate::{Error, Observer, Outcome, Planner};
+use crate::{Error, Outcome};
 
 /// Which chain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -83,51 +83,28 @@ impl Markov {
     }
 }
 
-impl Planner for Markov {
-    fn name(&self) -> &str {
+impl Rollout for Markov {
+    fn label(&self) -> &str {
         match self.chain {
             Chain::MaxEntropy => "markov",
             Chain::Rate => "markov-rate",
         }
     }
 
-    fn params(&self) -> Map<String, Value> {
-        let v = match self.chain {
+    fn extra_params(&self) -> Value {
+        match self.chain {
             Chain::MaxEntropy => json!({
-                "rollouts": self.rollouts,
-                "exclusion": self.exclusion,
                 "chain": "max-entropy",
                 "weighting": match self.weighting { Weighting::Unit => "unit", Weighting::Time => "time" },
             }),
-            Chain::Rate => json!({
-                "rollouts": self.rollouts,
-                "exclusion": self.exclusion,
-                "chain": "reversible-scaling",
-                "target": "1/T",
-            }),
-        };
-        match v {
-            Value::Object(m) => m,
-            _ => unreachable!(),
+            Chain::Rate => json!({ "chain": "reversible-scaling", "target": "1/T" }),
         }
     }
 
-    fn plan(
-        &self,
-        problem: &Problem,
-        seed: u64,
-        observer: &mut dyn Observer,
-    ) -> Result<Outcome, Error> {
-        super::check(problem, self.rollouts)?;
-        let p = self.transition(problem)?.p;
-        run_rollouts(
-            problem,
-            seed,
-            self.rollouts,
-            self.exclusion,
-            observer,
-            || Transition { p: &p },
-        )
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error> {
+        run.check()?;
+        let p = self.transition(run.problem)?.p;
+        run.fly(|| Transition { p: &p })
     }
 }
 

@@ -26,6 +26,7 @@ mod reactive;
 
 use omaco_model::{Costs, Plan, Problem, SolverTable};
 use rayon::prelude::*;
+use serde_json::{Map, Value, json};
 
 use crate::rules::{BuildStats, Builder, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
@@ -33,6 +34,94 @@ use crate::{Error, History, Observer, Outcome, Planner, rng};
 pub use cyclic::Cyclic;
 pub use markov::{Chain, Markov, TransitionMatrix, Weighting};
 pub use reactive::{Conscientious, GreedyOverdue, Random};
+
+/// What a planner of this module states beyond its `rollouts` and `exclusion` fields;
+/// [`rollout_planner!`] makes a [`Planner`] of it.
+trait Rollout {
+    /// The name the CLI and the plan file use.
+    fn label(&self) -> &str;
+
+    /// The parameters recorded after `rollouts` and `exclusion` (a JSON object).
+    fn extra_params(&self) -> Value {
+        json!({})
+    }
+
+    /// Prepares what the policies need and flies them with [`Rollouts::fly`].
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error>;
+}
+
+/// `impl Planner` for planners of this module: `params()` are `rollouts`, `exclusion` and
+/// [`Rollout::extra_params`]; `plan()` is [`Rollout::plan_rollouts`] with the planner's rollouts
+/// and exclusion.
+macro_rules! rollout_planner {
+    ($($planner:ty),* $(,)?) => {$(
+        impl Planner for $planner {
+            fn name(&self) -> &str {
+                self.label()
+            }
+
+            fn params(&self) -> Map<String, Value> {
+                let mut m = Map::new();
+                m.insert("rollouts".into(), json!(self.rollouts));
+                m.insert("exclusion".into(), json!(self.exclusion));
+                if let Value::Object(extra) = self.extra_params() {
+                    m.extend(extra);
+                }
+                m
+            }
+
+            fn plan(
+                &self,
+                problem: &Problem,
+                seed: u64,
+                observer: &mut dyn Observer,
+            ) -> Result<Outcome, Error> {
+                self.plan_rollouts(Rollouts {
+                    problem,
+                    seed,
+                    rollouts: self.rollouts,
+                    exclusion: self.exclusion,
+                    observer,
+                })
+            }
+        }
+    )*};
+}
+
+rollout_planner!(Random, Conscientious, GreedyOverdue, Cyclic, Markov);
+
+/// One `plan()` call of a planner of this module: everything [`run_rollouts`] takes but the
+/// policies.
+struct Rollouts<'a> {
+    problem: &'a Problem,
+    seed: u64,
+    rollouts: usize,
+    exclusion: bool,
+    observer: &'a mut dyn Observer,
+}
+
+impl Rollouts<'_> {
+    /// [`check`]: for a planner to call before it prepares its policies.
+    fn check(&self) -> Result<(), Error> {
+        check(self.problem, self.rollouts)
+    }
+
+    /// [`run_rollouts`] with policies made by `make`.
+    fn fly<P, F>(self, make: F) -> Result<Outcome, Error>
+    where
+        P: Policy + Send,
+        F: Fn() -> P,
+    {
+        run_rollouts(
+            self.problem,
+            self.seed,
+            self.rollouts,
+            self.exclusion,
+            self.observer,
+            make,
+        )
+    }
+}
 
 /// Names of the planners of this module.
 pub const NAMES: &[&str] = &[
@@ -77,7 +166,7 @@ struct Slot<P> {
 }
 
 /// Refuses what no policy of this module can fly (on top of [`crate::check_problem`]).
-pub(crate) fn check(problem: &Problem, rollouts: usize) -> Result<(), Error> {
+fn check(problem: &Problem, rollouts: usize) -> Result<(), Error> {
     if rollouts == 0 {
         return Err(Error::Parameter("rollouts = 0 (must be >= 1)".into()));
     }
@@ -91,7 +180,7 @@ pub(crate) fn check(problem: &Problem, rollouts: usize) -> Result<(), Error> {
 
 /// Builds `rollouts` plans with policies made by `make`, rollout r on stream
 /// (seed, 0, r), and keeps the best by [`crate::better`] (the first one on ties).
-pub(crate) fn run_rollouts<P, F>(
+fn run_rollouts<P, F>(
     problem: &Problem,
     seed: u64,
     rollouts: usize,

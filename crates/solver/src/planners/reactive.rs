@@ -2,19 +2,11 @@
 //! UAV stands on and at the shared waiting times f_{k,j}.
 
 use omaco_graph::{Arc, Discretised};
-use omaco_model::Problem;
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
-use super::run_rollouts;
+use super::{Rollout, Rollouts};
 use crate::rules::{Decision, Policy, Selection};
-use crate::{Error, Observer, Outcome, Planner};
-
-fn object(v: Value) -> Map<String, Value> {
-    match v {
-        Value::Object(m) => m,
-        _ => unreachable!("json! of an object"),
-    }
-}
+use crate::{Error, Outcome};
 
 /// `random`: a uniform choice among the allowed task neighbours (the random reactive
 /// agent of the patrolling literature). No target exclusion.
@@ -49,29 +41,13 @@ impl Policy for Uniform {
     }
 }
 
-impl Planner for Random {
-    fn name(&self) -> &str {
+impl Rollout for Random {
+    fn label(&self) -> &str {
         "random"
     }
 
-    fn params(&self) -> Map<String, Value> {
-        object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }))
-    }
-
-    fn plan(
-        &self,
-        problem: &Problem,
-        seed: u64,
-        observer: &mut dyn Observer,
-    ) -> Result<Outcome, Error> {
-        run_rollouts(
-            problem,
-            seed,
-            self.rollouts,
-            self.exclusion,
-            observer,
-            || Uniform,
-        )
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error> {
+        run.fly(|| Uniform)
     }
 }
 
@@ -168,8 +144,8 @@ impl Policy for Hcr<'_> {
     }
 }
 
-impl Planner for Conscientious {
-    fn name(&self) -> &str {
+impl Rollout for Conscientious {
+    fn label(&self) -> &str {
         if self.heuristic {
             "heuristic-conscientious"
         } else {
@@ -177,44 +153,25 @@ impl Planner for Conscientious {
         }
     }
 
-    fn params(&self) -> Map<String, Value> {
-        let mut m = object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }));
+    fn extra_params(&self) -> Value {
         if self.heuristic {
-            m.insert("normalisation".into(), json!("min-max"));
-            m.insert("distance".into(), json!("edge-length"));
+            json!({ "normalisation": "min-max", "distance": "edge-length" })
+        } else {
+            json!({})
         }
-        m
     }
 
-    fn plan(
-        &self,
-        problem: &Problem,
-        seed: u64,
-        observer: &mut dyn Observer,
-    ) -> Result<Outcome, Error> {
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error> {
         if self.heuristic {
-            run_rollouts(
-                problem,
-                seed,
-                self.rollouts,
-                self.exclusion,
-                observer,
-                || Hcr {
-                    graph: &problem.graph,
-                    key: (usize::MAX, u32::MAX),
-                    w: (0.0, 0.0),
-                    d: (0.0, 0.0),
-                },
-            )
+            let graph = &run.problem.graph;
+            run.fly(|| Hcr {
+                graph,
+                key: (usize::MAX, u32::MAX),
+                w: (0.0, 0.0),
+                d: (0.0, 0.0),
+            })
         } else {
-            run_rollouts(
-                problem,
-                seed,
-                self.rollouts,
-                self.exclusion,
-                observer,
-                || Waiting,
-            )
+            run.fly(|| Waiting)
         }
     }
 }
@@ -255,30 +212,14 @@ impl Policy for Overdue<'_> {
     }
 }
 
-impl Planner for GreedyOverdue {
-    fn name(&self) -> &str {
+impl Rollout for GreedyOverdue {
+    fn label(&self) -> &str {
         "greedy-overdue"
     }
 
-    fn params(&self) -> Map<String, Value> {
-        object(json!({ "rollouts": self.rollouts, "exclusion": self.exclusion }))
-    }
-
-    fn plan(
-        &self,
-        problem: &Problem,
-        seed: u64,
-        observer: &mut dyn Observer,
-    ) -> Result<Outcome, Error> {
-        let periods = &problem.instance.periods;
+    fn plan_rollouts(&self, run: Rollouts<'_>) -> Result<Outcome, Error> {
+        let periods = &run.problem.instance.periods;
         let t0 = periods.iter().copied().fold(0.0, f64::max);
-        run_rollouts(
-            problem,
-            seed,
-            self.rollouts,
-            self.exclusion,
-            observer,
-            || Overdue { periods, t0 },
-        )
+        run.fly(|| Overdue { periods, t0 })
     }
 }
