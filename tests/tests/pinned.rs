@@ -36,23 +36,23 @@ const PINNED: &[(&str, &str, u64, u64, u64)] = &[
         "paper-complete-10",
         "aco",
         1,
-        0x3fdea8cc35d2fb63,
-        0xbe0582cd1e14aee9,
-    ), // J = 0.47905259376778114
+        0x3fda69f87c249a37,
+        0x02458d2da68f3e12,
+    ), // J = 0.4127179348310252
     (
         "paper-complete-10",
         "aco",
         2,
-        0x3fdf0e2fe514dc93,
-        0xd7a84f236f0b81fc,
-    ), // J = 0.4852409112094815
+        0x3fde36c78128b780,
+        0x30ac6319aa261cab,
+    ), // J = 0.4720934640234802
     (
         "paper-complete-10",
         "aco",
         3,
-        0x3fddc139fcd7724e,
-        0xb8f9d0258e1a3e85,
-    ), // J = 0.4649186104923374
+        0x3fd697202d7c5d0a,
+        0x2ee334dd5b162a34,
+    ), // J = 0.35297398035022864
     (
         "paper-incomplete-15",
         "omaco",
@@ -78,23 +78,23 @@ const PINNED: &[(&str, &str, u64, u64, u64)] = &[
         "paper-incomplete-15",
         "aco",
         1,
-        0x3fd2776c50ef9bff,
-        0x33d99c637a1b16f0,
-    ), // J = 0.2885390081777927
+        0x3fd91efe8be1eaf6,
+        0x5daa9f503f678961,
+    ), // J = 0.3925167432823139
     (
         "paper-incomplete-15",
         "aco",
         2,
-        0x3fd93e3317b662c6,
-        0xb4c9562ba9306392,
-    ), // J = 0.3944213611189692
+        0x3fd7dc471bef120b,
+        0xd0fe6bc125d81f43,
+    ), // J = 0.37281968810955907
     (
         "paper-incomplete-15",
         "aco",
         3,
-        0x3fd5359833adc7e2,
-        0xbc965e99cfcf97aa,
-    ), // J = 0.3313961510349356
+        0x3fd8201d1744c357,
+        0x5b03b805c55b64f1,
+    ), // J = 0.37696006080937167
 ];
 
 fn run(scenario: &str, planner: &str, seed: u64) -> (f64, u64) {

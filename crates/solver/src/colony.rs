@@ -150,7 +150,8 @@ impl ColonyConfig {
     }
 
     /// Classic ACO (section 4.2, `model.md`): same numbers, η = 1/d, no R_j, no exclusion,
-    /// the same J-based deposit, one shared matrix (a single colony).
+    /// the same J-based deposit. `model.md` lists no other difference, so the pheromone
+    /// layout is OMACO's (one matrix per UAV); a shared matrix is an ablation of its own.
     pub fn aco() -> Self {
         ColonyConfig {
             name: "aco".into(),
@@ -158,7 +159,7 @@ impl ColonyConfig {
             greedy: false,
             exclusion: false,
             deposit: Deposit::InverseCost,
-            layout: Layout::Shared,
+            layout: Layout::PerUav,
             params: ColonyParams::default(),
         }
     }

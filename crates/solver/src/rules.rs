@@ -12,7 +12,11 @@
 //!    direction from the same step, as UAVs leaving a shared base would);
 //! 4. look-ahead at dead ends: not into a dead-end corridor (a chain of degree-2 task
 //!    nodes ending at a node of degree 1) that another UAV is inside, since one of the two
-//!    would have to come back head-on.
+//!    would have to come back head-on. A UAV entering a corridor cannot turn inside it, so
+//!    its return to the corridor's mouth is known at once: it is reserved, and other UAVs
+//!    treat it as an arrival.
+//!
+//! Conflicts that would happen only after the horizon are not conflicts.
 //!
 //! When nothing is allowed the taboo is dropped first, then the lock, then the dead-end
 //! look-ahead; a UAV that still has no feasible move takes the least conflicting one and
@@ -166,6 +170,12 @@ pub struct Builder {
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
     last_visit: Vec<f64>,
     corridors: Corridors,
+    /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
+    /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
+    res_node: Vec<u32>,
+    res_step: Vec<u32>,
+    res_head: Vec<u32>,
+    res_next: Vec<u32>,
     /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
     /// conflict 8) and conflict count; full `Candidate`s only when the fast path fails.
     scores: Vec<f64>,
@@ -204,6 +214,10 @@ impl Builder {
             node_next: vec![NONE; m],
             last_visit: vec![0.0; n],
             corridors: Corridors::new(&problem.graph),
+            res_node: vec![NONE; m],
+            res_step: vec![0; m],
+            res_head: vec![NONE; n],
+            res_next: vec![NONE; m],
             scores: vec![0.0; max_degree],
             flags: vec![0; max_degree],
             conflicts: vec![0; max_degree],
@@ -253,6 +267,8 @@ impl Builder {
         self.evaluator.reset(inst.task_count);
         self.edge_head.fill(NONE);
         self.node_head.fill(NONE);
+        self.res_head.fill(NONE);
+        self.res_node.fill(NONE);
         self.last_visit.fill(0.0);
         self.moves.clear();
         self.flown.fill(0.0);
@@ -344,32 +360,60 @@ impl Builder {
         );
         let (arrive, from, depart) = (&self.arrive[..], &self.from[..], &self.depart[..]);
         let (corridors, target, edge) = (&self.corridors, &self.target[..], &self.edge[..]);
+        let (res_head, res_next, res_step) =
+            (&self.res_head[..], &self.res_next[..], &self.res_step[..]);
+        let horizon = self.horizon;
         let corridor_arcs = &corridors.arc[base..base + len];
         let prev = self.prev[m];
-        for ((((a, sc), fl), cf), &corridor) in arcs
+        let trips = &corridors.round_trip[base..base + len];
+        for (((((a, sc), fl), cf), &corridor), &trip) in arcs
             .iter()
             .zip(scores.iter_mut())
             .zip(flags.iter_mut())
             .zip(conflicts_of.iter_mut())
             .zip(corridor_arcs)
+            .zip(trips)
         {
             let arrival = k0 + a.segments;
             let mut conflicts = 0;
             let mut o = node_head[a.to as usize];
             let locked = exclusion && o != NONE;
-            while o != NONE {
-                if arrive[o as usize] == arrival {
-                    conflicts += 1;
+            // Conflicts after the horizon are no conflicts: the plan ends before them.
+            if (arrival as usize) < horizon {
+                while o != NONE {
+                    if arrive[o as usize] == arrival {
+                        conflicts += 1;
+                    }
+                    o = node_next[o as usize];
                 }
-                o = node_next[o as usize];
+                conflicts += reserved(res_head, res_next, res_step, a.to, arrival, m);
             }
             let mut o = edge_head[a.edge as usize];
             while o != NONE {
                 let ou = o as usize;
-                if from[ou] != i || depart[ou] == k0 {
+                let meets_in_time = if from[ou] != i {
+                    // Opposite directions meet at step (s + k0 + d') / 2, on a node when the
+                    // sum is even, on a segment when it is odd; both count up to step K.
+                    ((a.segments + k0 + depart[ou]) as usize) <= 2 * (horizon - 1)
+                } else {
+                    depart[ou] == k0
+                };
+                if meets_in_time {
                     conflicts += 1;
                 }
                 o = edge_next[ou];
+            }
+            // Into a corridor from its mouth: the return to the mouth is already fixed.
+            if trip > 0 && ((k0 + trip) as usize) < horizon {
+                let back = k0 + trip;
+                let mut o = node_head[i as usize];
+                while o != NONE {
+                    if arrive[o as usize] == back {
+                        conflicts += 1;
+                    }
+                    o = node_next[o as usize];
+                }
+                conflicts += reserved(res_head, res_next, res_step, i, back, m);
             }
             let trap = corridor != NONE && corridors.occupied(target, edge, corridor, m);
             *sc = sc.max(0.0);
@@ -458,6 +502,18 @@ impl Builder {
         self.edge_head[a.edge as usize] = m as u32;
         self.node_next[m] = self.node_head[a.to as usize];
         self.node_head[a.to as usize] = m as u32;
+        // The return to a corridor's mouth: released when made, reserved when entering.
+        if self.res_node[m] != NONE && self.res_node[m] == a.to {
+            unlink(&mut self.res_head, &mut self.res_next, a.to, m);
+            self.res_node[m] = NONE;
+        }
+        let trip = self.corridors.round_trip[base + pick];
+        if trip > 0 && ((k0 + trip) as usize) < self.horizon {
+            self.res_node[m] = i;
+            self.res_step[m] = k0 + trip;
+            self.res_next[m] = self.res_head[i as usize];
+            self.res_head[i as usize] = m as u32;
+        }
         self.moves.push((m as u32, a.edge));
         self.flown[m] += a.length;
         let k = self.horizon;
@@ -506,6 +562,9 @@ struct Corridors {
     edge: Vec<u32>,
     /// Per arc: the corridor it flies into, towards the dead end.
     arc: Vec<u32>,
+    /// Per arc from a corridor's mouth into it: the steps of the round trip to the dead end
+    /// and back (a UAV inside cannot turn, nobody else may enter); 0 for other arcs.
+    round_trip: Vec<u32>,
 }
 
 impl Corridors {
@@ -515,6 +574,7 @@ impl Corridors {
             node: vec![NONE; n],
             edge: vec![NONE; g.edges().len()],
             arc: vec![NONE; g.arc_count()],
+            round_trip: vec![0; g.arc_count()],
         };
         let mut id = 0u32;
         for leaf in (0..n as u32).filter(|&v| g.arcs(v).len() == 1) {
@@ -541,6 +601,8 @@ impl Corridors {
                 continue;
             }
             // chain[0] is the dead end; chain[t + 1] (or the mouth `cur`) leads into chain[t].
+            let mut segments = 0;
+            let mut mouth_arc = None;
             for (t, &v) in chain.iter().enumerate() {
                 c.node[v as usize] = id;
                 let outer = chain.get(t + 1).copied().unwrap_or(cur);
@@ -548,12 +610,30 @@ impl Corridors {
                 if let Some(l) = g.arcs(outer).iter().position(|a| a.to == v) {
                     c.arc[base + l] = id;
                     c.edge[g.arcs(outer)[l].edge as usize] = id;
+                    segments += g.arcs(outer)[l].segments;
+                    mouth_arc = Some(base + l);
                 }
+            }
+            if let Some(a) = mouth_arc {
+                c.round_trip[a] = 2 * segments;
             }
             id += 1;
         }
         c
     }
+}
+
+/// Reservations at `node` for step `step` held by UAVs other than `m`.
+fn reserved(head: &[u32], next: &[u32], step_of: &[u32], node: u32, step: u32, m: usize) -> u32 {
+    let mut n = 0;
+    let mut o = head[node as usize];
+    while o != NONE {
+        if step_of[o as usize] == step && o as usize != m {
+            n += 1;
+        }
+        o = next[o as usize];
+    }
+    n
 }
 
 /// Removes UAV `m` from the list starting at `head[key]`.
