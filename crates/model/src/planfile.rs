@@ -243,8 +243,12 @@ impl PlanFile {
         if !(0.0..=1.0).contains(&self.weight) {
             return Err(bad("weight", format!("{} must lie in [0, 1]", self.weight)));
         }
-        if self.horizon == 0 {
-            return Err(bad("horizon", "must be at least 1".into()));
+        let max = crate::scenario::file::MAX_STEPS;
+        if self.horizon == 0 || self.horizon > max {
+            return Err(bad(
+                "horizon",
+                format!("{} must lie in 1..={max}", self.horizon),
+            ));
         }
         let n = self.nodes.len();
         if n >= u32::MAX as usize {
@@ -300,6 +304,17 @@ impl PlanFile {
             }
             pairs.push((a, b));
         }
+        let adjacency = Adjacency::from_edges(n, &pairs);
+        // A virtual node is an inner point of one edge: exactly two neighbours.
+        if let Some(v) = (task_count..n).find(|&v| adjacency.neighbours(v as u32).len() != 2) {
+            return Err(bad(
+                &format!("nodes[{v}]"),
+                format!(
+                    "virtual node with {} neighbours; an inner point of an edge has 2",
+                    adjacency.neighbours(v as u32).len()
+                ),
+            ));
+        }
         let mut starts = Vec::with_capacity(self.uavs.len());
         for (m, u) in self.uavs.iter().enumerate() {
             if u.start as usize >= n {
@@ -316,7 +331,7 @@ impl PlanFile {
             labels,
             periods,
             positions,
-            adjacency: Adjacency::from_edges(n, &pairs),
+            adjacency,
             step_seconds: self.step_seconds,
             horizon: self.horizon,
             starts,
@@ -495,6 +510,60 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("plan.json")]);
+    }
+
+    fn tiny_file() -> PlanFile {
+        // Two task nodes joined through one virtual node.
+        let adjacency = Adjacency::from_edges(3, &[(0, 2), (2, 1)]);
+        let instance = Instance {
+            name: "tiny".into(),
+            task_count: 2,
+            labels: vec!["a".into(), "b".into()],
+            periods: vec![10.0, 10.0],
+            positions: vec![[0.0, 0.0], [80.0, 0.0], [40.0, 0.0]],
+            adjacency,
+            step_seconds: 5.0,
+            horizon: 5,
+            starts: vec![0],
+            cost: CostSettings::default(),
+        };
+        let plan = Plan::new(vec![vec![0, 2, 1, 2, 0]]);
+        let info = PlannerInfo {
+            name: "hand".into(),
+            seed: 0,
+            params: Map::new(),
+        };
+        PlanFile::new(&instance, &plan, info, 0)
+    }
+
+    #[test]
+    fn absurd_horizons_are_refused_not_looped_over() {
+        let mut f = tiny_file();
+        assert!(f.instance("t").is_ok());
+        f.horizon = 4_294_967_306;
+        let err = f.instance("t").unwrap_err().to_string();
+        assert!(err.contains("horizon"), "{err}");
+    }
+
+    #[test]
+    fn a_branching_virtual_node_is_refused() {
+        let mut f = tiny_file();
+        // Give the virtual node a third neighbour: a task node c.
+        f.nodes.insert(
+            2,
+            NodeEntry {
+                index: 2,
+                label: "c".into(),
+                kind: NodeKind::Task,
+                x: 40.0,
+                y: 40.0,
+                period: Some(10.0),
+            },
+        );
+        f.nodes[3].index = 3;
+        f.edges = vec![[0, 3], [3, 1], [3, 2]];
+        let err = f.instance("t").unwrap_err().to_string();
+        assert!(err.contains("virtual node with 3 neighbours"), "{err}");
     }
 
     #[test]

@@ -37,6 +37,9 @@ pub enum Layout {
     Shared,
 }
 
+/// Lower bound of the pheromone after evaporation (see `ColonyRun::deposit`).
+const TAU_FLOOR: f64 = 1e-150;
+
 /// Most ants a colony accepts.
 pub const MAX_ANTS: usize = 10_000;
 /// Most iterations a colony accepts.
@@ -296,7 +299,7 @@ pub struct ColonyRun<'p> {
     weights: Vec<f64>,
     r_offset: Vec<f64>,
     slots: Vec<Slot>,
-    stamp: Vec<u32>,
+    stamp: Vec<u64>,
     best: Option<(Costs, BuildStats)>,
     best_paths: Vec<u32>,
     history: History,
@@ -363,7 +366,7 @@ impl<'p> ColonyRun<'p> {
             weights: vec![0.0; layers * arcs],
             r_offset,
             slots,
-            stamp: vec![u32::MAX; layers * edges],
+            stamp: vec![u64::MAX; layers * edges],
             best: None,
             best_paths: vec![0; inst.uav_count() * inst.horizon],
             history: History::default(),
@@ -451,7 +454,9 @@ impl<'p> ColonyRun<'p> {
     fn deposit(&mut self) {
         let p = self.config.params;
         for t in self.tau.iter_mut() {
-            *t *= 1.0 - p.rho;
+            // A floor far below anything N_c <= 1,000 iterations can reach keeps τ^α from
+            // underflowing to 0 on long runs, where the roulette would turn uniform.
+            *t = (*t * (1.0 - p.rho)).max(TAU_FLOOR);
         }
         let (layers, edges) = (self.layers, self.edges);
         for (z, slot) in self.slots.iter().enumerate() {
@@ -467,7 +472,7 @@ impl<'p> ColonyRun<'p> {
                 continue;
             }
             // Once per edge used by the ant (per UAV for per-UAV matrices), as (21).
-            let mark = ((self.iteration - 1) * p.ants + z) as u32;
+            let mark = ((self.iteration - 1) * p.ants + z) as u64;
             for &(m, e) in slot.builder.moves() {
                 let l = if layers > 1 { m as usize } else { 0 };
                 let idx = l * edges + e as usize;
