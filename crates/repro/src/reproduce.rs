@@ -334,7 +334,14 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
     ctx.figure(w);
 
     log("claims");
-    let claims = claims(&om_c, &ac_c, &om_i, &ac_i);
+    let claims = claims(
+        &om_c,
+        &ac_c,
+        &om_i,
+        &ac_i,
+        &pc.instance.periods,
+        &pi.instance.periods,
+    );
     ctx.table("claims", &claims.table)?;
 
     log("ablation");
@@ -578,27 +585,74 @@ fn table4(om: &[Run], ac: &[Run]) -> Table {
     t
 }
 
+/// The outcome of a claim over the seeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    Holds,
+    DoesNotHold,
+    /// Too few seeds for the rank test to reach p < 0.05 at all.
+    Inconclusive,
+}
+
+impl Verdict {
+    fn text(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::DoesNotHold => "does not hold",
+            Verdict::Inconclusive => "inconclusive (too few seeds)",
+        }
+    }
+}
+
+/// Fewest seeds per side for which the two-sided normal-approximation Mann–Whitney test
+/// can reach p < 0.05 when the two samples do not overlap at all.
+const MIN_SEEDS_FOR_TEST: usize = 4;
+
 struct Claims {
     table: Table,
-    verdicts: Vec<(String, bool)>,
+    /// (id such as "1" or "1b", claim, verdict)
+    verdicts: Vec<(String, String, Verdict)>,
 }
 
 fn share(v: &[f64], f: impl Fn(f64) -> bool) -> f64 {
     v.iter().filter(|&&x| f(x)).count() as f64 / v.len().max(1) as f64
 }
 
-fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
+fn claims(
+    om_c: &[Run],
+    ac_c: &[Run],
+    om_i: &[Run],
+    ac_i: &[Run],
+    periods_c: &[f64],
+    periods_i: &[f64],
+) -> Claims {
     let mut table = Table::new(["claim", "paper", "ours (over seeds)", "test", "verdict"]);
     let mut verdicts = Vec::new();
-    let mut add = |claim: &str, paper: &str, ours: String, test: String, holds: bool| {
+    let n = om_c.len().min(ac_c.len());
+    let mut add = |claim: &str, paper: &str, ours: String, test: String, v: Verdict| {
         table.row([
             claim.to_string(),
             paper.to_string(),
             ours,
             test,
-            if holds { "holds" } else { "does not hold" }.to_string(),
+            v.text().to_string(),
         ]);
-        verdicts.push((claim.to_string(), holds));
+        let id = claim.split('.').next().unwrap_or("").to_string();
+        verdicts.push((id, claim.to_string(), v));
+    };
+    let plain = |holds: bool| {
+        if holds {
+            Verdict::Holds
+        } else {
+            Verdict::DoesNotHold
+        }
+    };
+    let tested = |holds: bool| {
+        if n < MIN_SEEDS_FOR_TEST {
+            Verdict::Inconclusive
+        } else {
+            plain(holds)
+        }
     };
     let j1 = |r: &[Run]| series(r, Run::j1);
     let lower = |a: &[f64], b: &[f64]| {
@@ -625,7 +679,32 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
             num(Summary::of(&b).max, 3)
         ),
         "every seed".into(),
-        sa == 1.0 && sb == 1.0,
+        plain(sa == 1.0 && sb == 1.0),
+    );
+    // The same with the open interval after the last visit counted (`model.md`'s
+    // with-tail reading): a plan that leaves a node alone at the end is not punctual.
+    let tail_ok = |r: &Run, p: &[f64]| {
+        r.eval
+            .per_node
+            .iter()
+            .all(|s| s.max_period.max(s.tail) <= p[s.index])
+    };
+    let pc: Vec<f64> = periods_c.to_vec();
+    let pi: Vec<f64> = periods_i.to_vec();
+    let (ta, tb) = (
+        om_c.iter().filter(|r| tail_ok(r, &pc)).count() as f64 / om_c.len().max(1) as f64,
+        om_i.iter().filter(|r| tail_ok(r, &pi)).count() as f64 / om_i.len().max(1) as f64,
+    );
+    add(
+        "1b. The same, with the open interval after the last visit counted (with-tail reading, not in the paper)",
+        "–",
+        format!(
+            "no node waits longer than T_i, the end included, in {:.0}% of seeds (complete), {:.0}% (incomplete)",
+            ta * 100.0,
+            tb * 100.0
+        ),
+        "every seed".into(),
+        plain(ta == 1.0 && tb == 1.0),
     );
     let c = j1(ac_c);
     let sc = share(&c, |x| x > 0.0);
@@ -638,7 +717,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
             Summary::of(&c).pm(3)
         ),
         "in most seeds (> 50%)".into(),
-        sc > 0.5,
+        plain(sc > 0.5),
     );
     let (jo, ja) = (series(om_c, Run::j), series(ac_c, Run::j));
     let (h, p) = lower(&jo, &ja);
@@ -647,7 +726,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
         "0.433 vs 0.814 (Table 4)",
         format!("{} vs {}", Summary::of(&jo).pm(3), Summary::of(&ja).pm(3)),
         format!("lower median, Mann–Whitney p = {}", num(p, 4)),
-        h,
+        tested(h),
     );
     let (fo, fa) = (
         series(om_c, |r| r.outcome.history.best_per_iteration[0]),
@@ -659,7 +738,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
         "lower (Fig. 8)",
         format!("{} vs {}", Summary::of(&fo).pm(3), Summary::of(&fa).pm(3)),
         format!("lower median, p = {}", num(p, 4)),
-        h,
+        tested(h),
     );
     let (io, ia) = (
         series(om_c, |r| r.outcome.history.best_iteration as f64),
@@ -671,7 +750,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
         "4 vs 28 (Table 4)",
         format!("{} vs {}", Summary::of(&io).pm(1), Summary::of(&ia).pm(1)),
         format!("lower median, p = {}", num(p, 4)),
-        h,
+        tested(h),
     );
     let (vo, va) = (
         series(om_c, Run::mean_visits),
@@ -694,7 +773,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
             Summary::of(&pa).pm(1)
         ),
         format!("both, p = {} / {}", num(pv, 4), num(pp, 4)),
-        hv && hp,
+        tested(hv && hp),
     );
     let (ro, ra) = (
         series(om_c, |r| r.privacy.longest_repeat as f64),
@@ -717,7 +796,7 @@ fn claims(om_c: &[Run], ac_c: &[Run], om_i: &[Run], ac_i: &[Run]) -> Claims {
             Summary::of(&fa).pm(1)
         ),
         format!("both lower, p = {} / {}", num(pr, 4), num(pf, 4)),
-        hr && hf,
+        tested(hr && hf),
     );
     let _ = ac_i;
     Claims { table, verdicts }
@@ -966,7 +1045,10 @@ fn planner_comparison(
                     .filter(|r| !r.report.violations.is_empty())
                     .count()
                     .to_string(),
-                num(Summary::of(&series(&runs, |r| r.outcome.history.forced_in_plan as f64)).mean, 2),
+                num(
+                    Summary::of(&series(&runs, |r| r.outcome.history.forced_in_plan as f64)).mean,
+                    2,
+                ),
                 num(Summary::of(&series(&runs, |r| r.millis)).mean, 2),
             ]);
             if problem.scenario.name == "paper-complete-10" {
@@ -1070,7 +1152,12 @@ struct ReportParts<'a> {
 
 fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> String {
     let mut s = String::new();
-    let holds = p.claims.verdicts.iter().filter(|v| v.1).count();
+    let holds = p
+        .claims
+        .verdicts
+        .iter()
+        .filter(|v| v.2 == Verdict::Holds)
+        .count();
     let _ = writeln!(s, "# Reproduction of the OMACO paper\n");
     let _ = writeln!(
         s,
@@ -1172,28 +1259,53 @@ fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> Strin
     s
 }
 
-/// The hand-written reading of the claims that fail (`notes/discussion.md`).
-const DISCUSSION: &str = include_str!("notes/discussion.md");
+/// Hand-written readings of the claims that failed in the published 30-seed run, one per
+/// claim number; each is shown only when its claim fails.
+const CLAIM_NOTES: &[(&str, &str)] = &[
+    ("1", include_str!("notes/claim1.md")),
+    ("1b", include_str!("notes/claim1b.md")),
+    ("5", include_str!("notes/claim5.md")),
+    ("6", include_str!("notes/claim6.md")),
+    ("7", include_str!("notes/claim7.md")),
+];
+
+/// What the layout choice means for the claims (`notes/layout.md`), always shown.
+const LAYOUT_NOTE: &str = include_str!("notes/layout.md");
 
 /// The hand-written reading of the privacy front (`notes/privacy-reading.md`).
 const PRIVACY_READING: &str = include_str!("notes/privacy-reading.md");
 
 fn claim_notes(c: &Claims) -> String {
-    let failing: Vec<&str> = c
+    let mut s = String::new();
+    let failing: Vec<&(String, String, Verdict)> = c
         .verdicts
         .iter()
-        .filter(|v| !v.1)
-        .map(|v| v.0.as_str())
+        .filter(|v| v.2 != Verdict::Holds)
         .collect();
     if failing.is_empty() {
-        return "Every claim holds over the seeds.\n".into();
+        s.push_str("Every claim holds over the seeds.\n\n");
+    } else {
+        s.push_str("### Claims that do not hold, and our reading of why\n\n");
+        s.push_str(
+            "The verdicts above are computed; the readings below are written by hand about \
+             the published 30-seed run and appear only for a claim that fails here.\n\n",
+        );
+        for (number, claim, verdict) in failing {
+            let _ = write!(s, "- **{claim}** ({}). ", verdict.text());
+            match (verdict, CLAIM_NOTES.iter().find(|(k, _)| k == number)) {
+                (Verdict::Inconclusive, _) => s.push_str(
+                    "Too few seeds for the rank test; run with more seeds (the default is 30).\n",
+                ),
+                (_, Some((_, note))) => {
+                    s.push_str(&note.split_whitespace().collect::<Vec<_>>().join(" "));
+                    s.push('\n');
+                }
+                (_, None) => s.push_str("No reading has been written for this outcome.\n"),
+            }
+        }
+        s.push('\n');
     }
-    let mut s = format!(
-        "{} claim(s) do not hold here: {}.\n\n",
-        failing.len(),
-        failing.join("; ")
-    );
-    s.push_str(DISCUSSION);
+    s.push_str(LAYOUT_NOTE);
     s
 }
 
