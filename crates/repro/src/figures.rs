@@ -534,8 +534,9 @@ const BOUND_BLACK: RGBColor = RGBColor(40, 40, 40);
 const GRID_BOLD: RGBColor = RGBColor(215, 215, 215);
 const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
 
-/// Tableau 10: distinct colours for UAVs and series.
-const PALETTE: [RGBColor; 10] = [
+/// Tableau 10, then darker companions, so that up to 20 series (the privacy front has 12)
+/// never share a colour.
+const PALETTE: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -546,6 +547,16 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 64, 0),
+    RGBColor(0, 100, 0),
+    RGBColor(128, 0, 0),
+    RGBColor(75, 0, 130),
+    RGBColor(0, 0, 0),
+    RGBColor(199, 21, 133),
+    RGBColor(85, 107, 47),
+    RGBColor(255, 215, 0),
+    RGBColor(0, 128, 128),
 ];
 
 fn colour(i: usize) -> RGBColor {
