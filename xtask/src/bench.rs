@@ -165,7 +165,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     let rss_kib: f64 = fields.next().context("child memory")?.parse()?;
     let gen_ms: f64 = fields.next().context("child generation time")?.parse()?;
     let desc = format!(
-        "geometric site {} nodes, {} UAVs, K {}, Z {}, N_c {}, all threads",
+        "geometric site {} nodes, {} UAVs, K {}, Z {}, N_c {}, 2 threads, one run",
         scale_args[1], scale_args[2], scale_args[3], scale_args[4], scale_args[5]
     );
     rows.push(Row {

@@ -371,7 +371,13 @@ impl<'p> ColonyRun<'p> {
             best_paths: vec![0; inst.uav_count() * inst.horizon],
             history: History::default(),
             config: cfg,
-        })
+        }
+        .with_weights())
+    }
+
+    fn with_weights(mut self) -> Self {
+        self.refresh_weights();
+        self
     }
 
     /// τ^α η^β of every arc and layer, once per iteration rather than per decision.
@@ -386,25 +392,27 @@ impl<'p> ColonyRun<'p> {
         }
     }
 
-    fn policy(&self) -> ColonyPolicy<'_> {
-        ColonyPolicy {
+    /// Builds ant `z` of the current iteration alone (for benchmarks).
+    pub fn construct_one(&mut self, z: usize) -> Costs {
+        let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
+        let policy = ColonyPolicy {
             weights: &self.weights,
             arcs: self.arcs,
             per_uav: self.layers > 1,
             greedy: self.config.greedy,
             r_offset: &self.r_offset,
-        }
+        };
+        let mut pol = ColonyPolicy { ..policy };
+        // Slot z's warm builder, as in an iteration: this measures one construction alone.
+        let n = self.slots.len();
+        let slot = &mut self.slots[z % n];
+        slot.builder
+            .build(self.problem, &mut pol, self.config.exclusion, &mut rng)
     }
 
-    /// Builds ant `z` of the current iteration alone (for benchmarks).
-    pub fn construct_one(&mut self, z: usize) -> Costs {
-        self.refresh_weights();
-        let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
-        let policy = self.policy();
-        let mut pol = ColonyPolicy { ..policy };
-        let exclusion = self.config.exclusion;
-        let mut builder = Builder::new(self.problem);
-        builder.build(self.problem, &mut pol, exclusion, &mut rng)
+    /// The warm builder of slot `z` (the plan and counts of its last construction).
+    pub fn builder(&self, z: usize) -> &Builder {
+        &self.slots[z % self.slots.len()].builder
     }
 
     /// One iteration: Z ants in parallel, then ranking, evaporation (20) and deposit (21)
