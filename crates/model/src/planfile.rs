@@ -353,6 +353,8 @@ impl PlanFile {
             (Some(a), Some(b)) => close(a, b),
             _ => false,
         };
+        // `null` is how the file writes +infinity.
+        let show = |x: Option<f64>| x.map_or("null (+infinity)".to_string(), |v| v.to_string());
         let mut out = Vec::new();
         let claim = &self.metrics;
         if !close(claim.j1, fresh.j1) {
@@ -363,14 +365,16 @@ impl PlanFile {
         }
         if !opt(claim.j2, fresh.j2) {
             out.push(format!(
-                "j2: file says {:?}, recomputed {:?}",
-                claim.j2, fresh.j2
+                "j2: file says {}, recomputed {}",
+                show(claim.j2),
+                show(fresh.j2)
             ));
         }
         if !opt(claim.j, fresh.j) {
             out.push(format!(
-                "j: file says {:?}, recomputed {:?}",
-                claim.j, fresh.j
+                "j: file says {}, recomputed {}",
+                show(claim.j),
+                show(fresh.j)
             ));
         }
         if !close(claim.min_entropy, fresh.min_entropy) {
