@@ -200,6 +200,24 @@ struct ColonyPolicy<'a> {
     r_offset: &'a [f64],
 }
 
+impl<'a> ColonyPolicy<'a> {
+    fn new(
+        weights: &'a [f64],
+        r_offset: &'a [f64],
+        arcs: usize,
+        layers: usize,
+        greedy: bool,
+    ) -> Self {
+        ColonyPolicy {
+            weights,
+            arcs,
+            per_uav: layers > 1,
+            greedy,
+            r_offset,
+        }
+    }
+}
+
 impl Policy for ColonyPolicy<'_> {
     #[inline]
     fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64 {
@@ -395,14 +413,13 @@ impl<'p> ColonyRun<'p> {
     /// Builds ant `z` of the current iteration alone (for benchmarks).
     pub fn construct_one(&mut self, z: usize) -> Costs {
         let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
-        let policy = ColonyPolicy {
-            weights: &self.weights,
-            arcs: self.arcs,
-            per_uav: self.layers > 1,
-            greedy: self.config.greedy,
-            r_offset: &self.r_offset,
-        };
-        let mut pol = ColonyPolicy { ..policy };
+        let mut pol = ColonyPolicy::new(
+            &self.weights,
+            &self.r_offset,
+            self.arcs,
+            self.layers,
+            self.config.greedy,
+        );
         // Slot z's warm builder, as in an iteration: this measures one construction alone.
         let n = self.slots.len();
         let slot = &mut self.slots[z % n];
@@ -421,13 +438,13 @@ impl<'p> ColonyRun<'p> {
         self.refresh_weights();
         let (problem, seed, it) = (self.problem, self.seed, self.iteration as u64);
         let exclusion = self.config.exclusion;
-        let policy = ColonyPolicy {
-            weights: &self.weights,
-            arcs: self.arcs,
-            per_uav: self.layers > 1,
-            greedy: self.config.greedy,
-            r_offset: &self.r_offset,
-        };
+        let policy = ColonyPolicy::new(
+            &self.weights,
+            &self.r_offset,
+            self.arcs,
+            self.layers,
+            self.config.greedy,
+        );
         self.slots.par_iter_mut().enumerate().for_each(|(z, slot)| {
             let mut rng = rng::stream(seed, it, z as u64);
             let mut pol = ColonyPolicy { ..policy };
