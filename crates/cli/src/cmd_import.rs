@@ -68,5 +68,17 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
         common::secs(scenario.periods.first().copied().unwrap_or(0.0))
     );
     common::print(&s)?;
+    // Indoor maps at scale 1 have edges shorter than one segment: every edge becomes a
+    // single step and the site is far from the UAV world the planners are made for.
+    let edges = scenario.topology.edges();
+    let mean = edges.iter().map(|e| e.length).sum::<f64>() / edges.len().max(1) as f64;
+    if mean < 2.0 * scenario.segment_length {
+        eprintln!(
+            "omaco: warning: the mean edge is {mean:.1} m, under two segments of {} m; \
+             a larger --scale (e.g. {:.0}) gives the planners room",
+            scenario.segment_length,
+            (300.0 * a.scale / mean.max(1e-9)).ceil()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
