@@ -314,6 +314,7 @@ pub struct ColonyRun<'p> {
     eta_beta: Vec<f64>,
     arc_edge: Vec<u32>,
     tau: Vec<f64>,
+    tau_alpha: Vec<f64>,
     weights: Vec<f64>,
     r_offset: Vec<f64>,
     slots: Vec<Slot>,
@@ -381,6 +382,7 @@ impl<'p> ColonyRun<'p> {
             eta_beta,
             arc_edge,
             tau: vec![p.tau0; layers * edges],
+            tau_alpha: vec![0.0; layers * edges],
             weights: vec![0.0; layers * arcs],
             r_offset,
             slots,
@@ -401,11 +403,15 @@ impl<'p> ColonyRun<'p> {
     /// τ^α η^β of every arc and layer, once per iteration rather than per decision.
     fn refresh_weights(&mut self) {
         let alpha = self.config.params.alpha;
+        // τ^α once per edge (two arcs share it), then one product per arc.
+        for (ta, t) in self.tau_alpha.iter_mut().zip(&self.tau) {
+            *ta = t.powf(alpha);
+        }
         for l in 0..self.layers {
-            let tau = &self.tau[l * self.edges..(l + 1) * self.edges];
+            let tau_alpha = &self.tau_alpha[l * self.edges..(l + 1) * self.edges];
             let w = &mut self.weights[l * self.arcs..(l + 1) * self.arcs];
             for ((w, &e), &eb) in w.iter_mut().zip(&self.arc_edge).zip(&self.eta_beta) {
-                *w = tau[e as usize].powf(alpha) * eb;
+                *w = tau_alpha[e as usize] * eb;
             }
         }
     }
