@@ -67,6 +67,17 @@ impl fmt::Display for Location {
     }
 }
 
+/// The two starts of [`ScenarioError::StartsCollide`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CollidingStarts {
+    pub first: usize,
+    pub second: usize,
+    pub a: String,
+    pub b: String,
+    pub node: String,
+    pub segments: u64,
+}
+
 /// Why a scenario file (or an imported map) was refused. Every variant but [`Io`] and
 /// [`Map`] carries the [`Location`] of the offending value; the message starts with it.
 ///
@@ -154,6 +165,19 @@ pub enum ScenarioError {
         uavs: usize,
         degree: usize,
     },
+    #[error("{at}start {id:?} has no edge: a UAV there cannot fly anywhere")]
+    StartIsolated { at: Location, id: String },
+    #[error(
+        "{at}UAVs {} and {} start on dead ends {:?} and {:?} whose only edges reach {:?} after \
+         the same {} segment(s): both must be there at step {step}, which constraint (2) forbids",
+        .pair.first, .pair.second, .pair.a, .pair.b, .pair.node, .pair.segments
+    )]
+    StartsCollide {
+        at: Location,
+        step: u64,
+        /// Boxed: the error type stays small for the common variants.
+        pair: Box<CollidingStarts>,
+    },
     #[error("{at}steps must be between 1 and {MAX_STEPS}, found {value}")]
     BadSteps { at: Location, value: i64 },
     #[error(
@@ -239,6 +263,8 @@ impl ScenarioError {
             | StartsLength { at, .. }
             | UnknownStart { at, .. }
             | StartOverShared { at, .. }
+            | StartIsolated { at, .. }
+            | StartsCollide { at, .. }
             | BadSteps { at, .. }
             | HorizonTooShort { at, .. }
             | BadWeight { at, .. }
@@ -686,9 +712,23 @@ pub(crate) fn check_whole(
     }
     let segments = check_fineness(topology, segment_length, spots)?;
     let mut sharing = vec![0usize; n];
+    let start_key = |m: usize| {
+        spots
+            .starts
+            .get(m)
+            .cloned()
+            .unwrap_or_else(|| ("fleet".to_string(), spots.fleet))
+    };
     for (m, &s) in starts.iter().enumerate() {
         sharing[s] += 1;
         let degree = topology.degree(s);
+        if degree == 0 {
+            let (key, line) = start_key(m);
+            return Err(ScenarioError::StartIsolated {
+                at: spots.at(key, line),
+                id: topology.nodes()[s].id.clone(),
+            });
+        }
         if sharing[s] > degree {
             let (key, line) = spots
                 .starts
@@ -703,6 +743,44 @@ pub(crate) fn check_whole(
                 degree,
             });
         }
+    }
+    // UAVs on distinct dead ends have one move each: two that reach the same node after the
+    // same number of segments collide there whatever any planner does.
+    let mut first_arrival: std::collections::HashMap<(usize, u64), usize> =
+        std::collections::HashMap::new();
+    for (m, &s) in starts.iter().enumerate() {
+        if topology.degree(s) != 1 || sharing[s] != 1 {
+            continue;
+        }
+        let Some((e, edge)) = topology
+            .edges()
+            .iter()
+            .enumerate()
+            .find(|(_, e)| e.a == s || e.b == s)
+        else {
+            continue;
+        };
+        let other = if edge.a == s { edge.b } else { edge.a };
+        if 1 + segments[e] > steps as u64 {
+            continue; // they would meet only after the horizon
+        }
+        let key = (other, segments[e]);
+        if let Some(&first) = first_arrival.get(&key) {
+            let (k, line) = start_key(m);
+            return Err(ScenarioError::StartsCollide {
+                at: spots.at(k, line),
+                step: 1 + segments[e],
+                pair: Box::new(CollidingStarts {
+                    first: first + 1,
+                    second: m + 1,
+                    a: topology.nodes()[starts[first]].id.clone(),
+                    b: topology.nodes()[s].id.clone(),
+                    node: topology.nodes()[other].id.clone(),
+                    segments: segments[e],
+                }),
+            });
+        }
+        first_arrival.insert(key, m);
     }
     let dist = step_distances(topology, &segments, starts);
     // UAVs stand on their starts at step 1, so a node d steps away is reached at step 1 + d.
@@ -1860,6 +1938,41 @@ period = 300.0
             "fleet.starts[1]",
             Some(10),
         );
+    }
+
+    #[test]
+    fn start_on_an_isolated_node() {
+        let text = "name = \"one\"\n[world]\nsegment_length = 40.0\nspeed = 8.0\n\
+            [fleet]\nuavs = 1\nstart = \"a\"\n[horizon]\nsteps = 5\n[graph]\nedges = \"complete\"\n\
+            [[nodes]]\nid = \"a\"\nx = 0.0\ny = 0.0\nperiod = 10.0\n";
+        let err = Scenario::from_toml_str(text, FILE).unwrap_err();
+        assert!(matches!(err, ScenarioError::StartIsolated { .. }), "{err}");
+        assert!(err.to_string().contains("has no edge"), "{err}");
+        assert!(err.to_string().contains("fleet.start"), "{err}");
+    }
+
+    #[test]
+    fn starts_on_twin_dead_ends_collide() {
+        // l1 and l2 hang off b at the same distance (two segments): UAVs on them meet at b.
+        let text = "name = \"fork\"\n[world]\nsegment_length = 40.0\nspeed = 8.0\n\
+            [fleet]\nuavs = 2\nstarts = [\"l1\", \"l2\"]\n[horizon]\nsteps = 50\n\
+            [graph]\nedges = [{ a = \"l1\", b = \"b\" }, { a = \"l2\", b = \"b\" }, { a = \"b\", b = \"c\" }]\n\
+            [[nodes]]\nid = \"b\"\nx = 0.0\ny = 0.0\nperiod = 100.0\n\
+            [[nodes]]\nid = \"l1\"\nx = 80.0\ny = 0.0\nperiod = 100.0\n\
+            [[nodes]]\nid = \"l2\"\nx = 0.0\ny = 80.0\nperiod = 100.0\n\
+            [[nodes]]\nid = \"c\"\nx = -80.0\ny = 0.0\nperiod = 100.0\n";
+        let err = Scenario::from_toml_str(text, FILE).unwrap_err();
+        assert!(
+            matches!(err, ScenarioError::StartsCollide { step: 3, .. }),
+            "{err}"
+        );
+        assert!(err.to_string().contains("fleet.starts[1]"), "{err}");
+        // One of them further away: no forced meeting.
+        let moved = text.replace(
+            "id = \"l2\"\nx = 0.0\ny = 80.0",
+            "id = \"l2\"\nx = 0.0\ny = 120.0",
+        );
+        Scenario::from_toml_str(&moved, FILE).unwrap();
     }
 
     #[test]
