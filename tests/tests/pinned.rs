@@ -78,23 +78,23 @@ const PINNED: &[(&str, &str, u64, u64, u64)] = &[
         "paper-incomplete-15",
         "aco",
         1,
-        0x3fd91efe8be1eaf6,
-        0x5daa9f503f678961,
-    ), // J = 0.3925167432823139
+        0x3fd2d3fb13f84c23,
+        0xc90fa44e99adf0a2,
+    ), // J = 0.2941882796305341
     (
         "paper-incomplete-15",
         "aco",
         2,
-        0x3fd7dc471bef120b,
-        0xd0fe6bc125d81f43,
-    ), // J = 0.37281968810955907
+        0x3fd2776c50ef9bff,
+        0x68d60116099bb1e7,
+    ), // J = 0.2885390081777927
     (
         "paper-incomplete-15",
         "aco",
         3,
-        0x3fd8201d1744c357,
-        0x5b03b805c55b64f1,
-    ), // J = 0.37696006080937167
+        0x3fd46c7f8ee5b0e4,
+        0x1d7c5de577449f7e,
+    ), // J = 0.3191222091179624
 ];
 
 fn run(scenario: &str, planner: &str, seed: u64) -> (f64, u64) {

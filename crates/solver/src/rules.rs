@@ -116,8 +116,14 @@ pub struct BuildStats {
     pub taboo_released: usize,
     /// Decisions where the lock had to be dropped.
     pub lock_released: usize,
+    /// Decisions that entered a dead-end corridor another UAV was inside (the look-ahead
+    /// dropped): a head-on meeting follows unless the horizon ends first.
+    pub lookahead_released: usize,
     /// Task nodes never visited over the horizon (constraint (3)).
     pub uncovered: usize,
+    /// Repair attempts made (reconstructions from an earlier step) to avoid a forced move
+    /// or a dropped look-ahead.
+    pub repairs: usize,
 }
 
 impl BuildStats {
@@ -126,6 +132,35 @@ impl BuildStats {
     pub fn clean(&self) -> bool {
         self.forced == 0 && self.uncovered == 0
     }
+
+    /// Moves that break or will break a constraint: forced moves and dropped look-aheads.
+    pub fn unsafe_moves(&self) -> usize {
+        self.forced + self.lookahead_released
+    }
+}
+
+/// One decision of a construction: UAV `uav` at step `step` (0-based) flew arc `local` of
+/// the task node it stood on. A construction is a function of its decisions, so a log
+/// replays it exactly ([`Builder::build_from`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Logged {
+    pub step: u32,
+    pub uav: u32,
+    pub local: u32,
+}
+
+/// Most reconstructions one build makes to repair forced moves (`model.md`: repair before
+/// a forced move). Each costs about one construction.
+const MAX_REPAIRS: usize = 64;
+
+/// How a decision is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// The policy's choice under the rules.
+    Policy,
+    /// Uniform among the candidates allowed without releasing a rule: a repair trying
+    /// another branch.
+    Explore,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -187,6 +222,23 @@ pub struct Builder {
     flown: Vec<f64>,
     evaluator: Evaluator,
     stats: BuildStats,
+    /// Decisions of the current construction, and the step of its first unsafe one.
+    log: Vec<Logged>,
+    first_unsafe: Option<u32>,
+    /// The log being replayed, each UAV's cursor in it (its next entry is at or after
+    /// it), and the accepted log of a repair.
+    replay: Vec<Logged>,
+    cursor: Vec<usize>,
+    /// Per UAV: still following `replay`; after `until` only UAVs marked `keep` do, and
+    /// only while their logged move is still allowed.
+    following: Vec<bool>,
+    keep: Vec<bool>,
+    accepted: Vec<Logged>,
+    /// Replay `replay` for decisions before `until`; explore before `explore_until`.
+    until: u32,
+    explore_until: u32,
+    /// Steps a repair first goes back: twice the longest edge.
+    repair_window: u32,
 }
 
 impl Builder {
@@ -198,6 +250,13 @@ impl Builder {
             .map(|i| problem.graph.arcs(i).len())
             .max()
             .unwrap_or(0);
+        let max_segments = problem
+            .graph
+            .edges()
+            .iter()
+            .map(|e| e.segments)
+            .max()
+            .unwrap_or(1);
         Builder {
             horizon: k,
             uavs: m,
@@ -226,6 +285,16 @@ impl Builder {
             flown: vec![0.0; m],
             evaluator: Evaluator::new(&problem.instance),
             stats: BuildStats::default(),
+            log: Vec::with_capacity(k * m / 2 + 16),
+            first_unsafe: None,
+            replay: Vec::new(),
+            cursor: vec![0; m],
+            following: vec![false; m],
+            keep: vec![false; m],
+            accepted: Vec::new(),
+            until: 0,
+            explore_until: 0,
+            repair_window: 2 * max_segments.max(1),
         }
     }
 
@@ -253,8 +322,15 @@ impl Builder {
         self.stats
     }
 
+    /// The decisions of the last construction, in order.
+    pub fn log(&self) -> &[Logged] {
+        &self.log
+    }
+
     /// Flies the fleet over the horizon with `policy`; returns the plan's costs by the
-    /// model's evaluator.
+    /// model's evaluator. A construction that would force a move (or drop the dead-end
+    /// look-ahead) is repaired: rebuilt from an earlier step with other branches
+    /// ([`MAX_REPAIRS`] at most); only what no repair avoids stays, counted.
     pub fn build<P: Policy + ?Sized>(
         &mut self,
         problem: &Problem,
@@ -262,7 +338,128 @@ impl Builder {
         exclusion: bool,
         rng: &mut Rng,
     ) -> Costs {
+        self.replay.clear();
+        self.keep.fill(false);
+        self.build_from(problem, policy, exclusion, rng, 0)
+    }
+
+    /// Replays the decisions of `log` taken before step `until` (0-based), then flies on with
+    /// `policy`, repairing as [`Builder::build`] does. With the log of an earlier
+    /// construction of the same problem, the prefix is that construction's, exactly. With
+    /// `reroute = Some(m)`, only UAV m leaves the log at `until`: the others go on with
+    /// their logged moves for as long as the rules still allow them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_replay<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        rng: &mut Rng,
+        log: &[Logged],
+        until: u32,
+        reroute: Option<usize>,
+    ) -> Costs {
+        self.replay.clear();
+        self.replay.extend_from_slice(log);
+        if let Some(m) = reroute {
+            self.keep.fill(true);
+            if let Some(k) = self.keep.get_mut(m) {
+                *k = false;
+            }
+        }
+        let costs = self.build_from(problem, policy, exclusion, rng, until);
+        self.keep.fill(false);
+        costs
+    }
+
+    fn build_from<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        rng: &mut Rng,
+        until: u32,
+    ) -> Costs {
+        self.until = until;
+        self.explore_until = 0;
+        let mut costs = self.construct(problem, policy, exclusion, rng);
+        let Some(mut failed_at) = self.first_unsafe else {
+            return costs;
+        };
+        // Repair: replay the accepted construction up to `window` steps before its first
+        // unsafe decision, explore other branches until `window` steps after it, then let
+        // the policy go on. A later first unsafe decision without more unsafe moves is progress; no
+        // progress doubles the window.
+        self.accepted.clear();
+        self.accepted.extend_from_slice(&self.log);
+        let mut accepted_unsafe = self.stats.unsafe_moves();
+        let mut accepted_costs = costs;
+        let mut window = self.repair_window;
+        let mut at_zero = 0;
+        let mut repairs = 0;
+        let mut current_is_accepted = true;
+        while repairs < MAX_REPAIRS && at_zero < 8 {
+            repairs += 1;
+            let start = failed_at.saturating_sub(window);
+            if start == 0 {
+                at_zero += 1;
+            }
+            std::mem::swap(&mut self.replay, &mut self.accepted);
+            self.keep.fill(false);
+            self.until = start;
+            // Explore as far after the failure as before it: the way out may lie later.
+            self.explore_until = failed_at.saturating_add(window).max(failed_at + 1);
+            costs = self.construct(problem, policy, exclusion, rng);
+            std::mem::swap(&mut self.replay, &mut self.accepted);
+            let unsafe_now = self.stats.unsafe_moves();
+            let progress = match self.first_unsafe {
+                None => true,
+                Some(f) => f > failed_at && unsafe_now <= accepted_unsafe,
+            } || unsafe_now < accepted_unsafe;
+            if progress {
+                self.accepted.clear();
+                self.accepted.extend_from_slice(&self.log);
+                accepted_unsafe = unsafe_now;
+                accepted_costs = costs;
+                current_is_accepted = true;
+                window = self.repair_window;
+                at_zero = 0;
+                match self.first_unsafe {
+                    None => break,
+                    Some(f) => failed_at = f,
+                }
+            } else {
+                current_is_accepted = false;
+                window = window.saturating_mul(2);
+            }
+        }
+        if !current_is_accepted {
+            // Fly the accepted construction again so that paths and stats are its own.
+            std::mem::swap(&mut self.replay, &mut self.accepted);
+            self.until = u32::MAX;
+            self.explore_until = 0;
+            costs = self.construct(problem, policy, exclusion, rng);
+            std::mem::swap(&mut self.replay, &mut self.accepted);
+            debug_assert_eq!(costs, accepted_costs);
+        }
+        self.stats.repairs = repairs;
+        costs
+    }
+
+    /// One construction: `replay` before `until`, exploration before `explore_until`, the
+    /// policy after.
+    fn construct<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        rng: &mut Rng,
+    ) -> Costs {
         let inst = &problem.instance;
+        self.log.clear();
+        self.first_unsafe = None;
+        self.cursor.fill(0);
+        self.following.fill(!self.replay.is_empty());
         let k = self.horizon;
         self.evaluator.reset(inst.task_count);
         self.edge_head.fill(NONE);
@@ -428,7 +625,49 @@ impl Builder {
             }
         }
         let selection = policy.selection();
-        let fast =
+        // A replayed decision: the log's, while it matches (same problem, same prefix) and,
+        // after `until`, while the rules still allow it.
+        if self.following[m] && (k0 < self.until || self.keep[m]) {
+            let mut c = self.cursor[m];
+            while c < self.replay.len() && self.replay[c].uav as usize != m {
+                c += 1;
+            }
+            self.cursor[m] = c + 1;
+            let ok = self.replay.get(c).is_some_and(|l| {
+                let local = l.local as usize;
+                l.step == k0
+                    && local < len
+                    && (k0 < self.until
+                        || (self.flags[local] & !1 == 0 && self.conflicts[local] == 0))
+            });
+            if ok {
+                let pick = self.replay[c].local as usize;
+                self.commit(problem, policy, &d_parts(&d), m, k0, pick);
+                return;
+            }
+            // The log no longer applies to this UAV: the policy takes over.
+            self.following[m] = false;
+        }
+        let mode = if k0 < self.explore_until {
+            Mode::Explore
+        } else {
+            Mode::Policy
+        };
+        let explore = (mode == Mode::Explore && count > 0).then(|| {
+            let mut r = rng.random_range(0..count);
+            let mut last = 0;
+            for (l, &fl) in self.flags[..len].iter().enumerate() {
+                if fl == 0 {
+                    last = l;
+                    if r == 0 {
+                        break;
+                    }
+                    r -= 1;
+                }
+            }
+            last
+        });
+        let fast = explore.or_else(|| {
             (selection == Selection::Roulette && count > 0 && total > 0.0 && total.is_finite())
                 .then(|| {
                     let mut r = rng.random::<f64>() * total;
@@ -447,7 +686,8 @@ impl Builder {
                         }
                     }
                     last
-                });
+                })
+        });
         // The rare cases work on full candidates.
         if fast.is_none() {
             self.candidates.clear();
@@ -471,22 +711,58 @@ impl Builder {
         } else if let Some(c) = choose(cands, selection, rng, |c| {
             !c.locked && !c.trap && c.conflicts == 0
         }) {
-            self.stats.taboo_released += 1;
             c
         } else if let Some(c) = choose(cands, selection, rng, |c| !c.trap && c.conflicts == 0) {
-            self.stats.taboo_released += 1;
-            self.stats.lock_released += 1;
             c
         } else if let Some(c) = choose(cands, selection, rng, |c| c.conflicts == 0) {
-            self.stats.taboo_released += 1;
-            self.stats.lock_released += 1;
             c
         } else {
             let least = cands.iter().map(|c| c.conflicts).min().unwrap_or(0);
-            self.stats.forced += 1;
             choose(cands, selection, rng, |c| c.conflicts == least)
                 .expect("a task node has at least one edge in a connected graph")
         };
+        self.commit(problem, policy, &d_parts(&d), m, k0, pick);
+    }
+
+    /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
+    /// drops from its own flags, logs it, and commits the flight.
+    fn commit<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        parts: &DecisionParts,
+        m: usize,
+        k0: u32,
+        pick: usize,
+    ) {
+        let graph = &problem.graph;
+        let i = parts.from;
+        let arcs = graph.arcs(i);
+        let base = graph.arc_offset(i);
+        let d = Decision {
+            uav: m,
+            from: i,
+            step: k0,
+            previous: parts.previous,
+            last_visit: &self.last_visit,
+            now: k0 as f64,
+            step_seconds: problem.instance.step_seconds,
+        };
+        let fl = self.flags[pick];
+        self.stats.taboo_released += (fl & 1 != 0) as usize;
+        self.stats.lock_released += (fl & 2 != 0) as usize;
+        let trap = fl & 4 != 0;
+        let forced = self.conflicts[pick] > 0;
+        self.stats.lookahead_released += trap as usize;
+        self.stats.forced += forced as usize;
+        if (trap || forced) && self.first_unsafe.is_none() {
+            self.first_unsafe = Some(k0);
+        }
+        self.log.push(Logged {
+            step: k0,
+            uav: m as u32,
+            local: pick as u32,
+        });
         let a = &arcs[pick];
         policy.chosen(&d, base + pick, a);
         self.stats.decisions += 1;
@@ -535,6 +811,20 @@ impl Builder {
         if let Some(slot) = tail.first_mut() {
             *slot = a.to;
         }
+    }
+}
+
+/// What [`Builder::commit`] needs of a decision beyond the builder's own state.
+#[derive(Debug, Clone, Copy)]
+struct DecisionParts {
+    from: u32,
+    previous: Option<u32>,
+}
+
+fn d_parts(d: &Decision<'_>) -> DecisionParts {
+    DecisionParts {
+        from: d.from,
+        previous: d.previous,
     }
 }
 
