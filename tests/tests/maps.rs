@@ -19,7 +19,7 @@ fn colonies_return_clean_plans_on_paper_scenarios_and_maps() {
     let mut failures = Vec::new();
     for s in scenarios() {
         let problem = s.problem().expect("valid");
-        for planner in ["omaco", "aco"] {
+        for planner in ["omaco", "aco", "omaco-ls"] {
             let p = by_name(planner, &s.solver).expect("known");
             for seed in [1, 2] {
                 let out = p.plan(&problem, seed, &mut Silent).expect("plans");

@@ -531,3 +531,40 @@ impl<'p> ColonyRun<'p> {
         }
     }
 }
+
+/// A colony run's last transition rule, owned: `omaco-ls` continues plans with it.
+#[derive(Debug, Clone)]
+pub(crate) struct Transition {
+    weights: Vec<f64>,
+    r_offset: Vec<f64>,
+    arcs: usize,
+    layers: usize,
+    greedy: bool,
+}
+
+impl Transition {
+    pub(crate) fn policy(&self) -> impl Policy + '_ {
+        ColonyPolicy::new(
+            &self.weights,
+            &self.r_offset,
+            self.arcs,
+            self.layers,
+            self.greedy,
+        )
+    }
+}
+
+impl ColonyRun<'_> {
+    /// [`ColonyRun::finish`], and the transition rule with the final pheromone.
+    pub(crate) fn finish_with_transition(mut self) -> (Outcome, Transition) {
+        self.refresh_weights();
+        let t = Transition {
+            weights: std::mem::take(&mut self.weights),
+            r_offset: std::mem::take(&mut self.r_offset),
+            arcs: self.arcs,
+            layers: self.layers,
+            greedy: self.config.greedy,
+        };
+        (self.finish(), t)
+    }
+}

@@ -96,9 +96,10 @@ pub trait Planner: Send + Sync + std::fmt::Debug {
     ) -> Result<Outcome, Error>;
 }
 
-/// Names [`by_name`] knows: the colony configurations, then [`planners::NAMES`].
+/// Names [`by_name`] knows: the colony configurations, `omaco-ls`, then
+/// [`planners::NAMES`].
 pub fn names() -> Vec<&'static str> {
-    let mut v = vec!["omaco", "aco"];
+    let mut v = vec!["omaco", "aco", "omaco-ls"];
     v.extend_from_slice(planners::NAMES);
     v
 }

@@ -21,6 +21,7 @@
 //! caller's): `rollouts` stays 1 unless a constructor or [`with_rollouts`] sets it.
 
 mod cyclic;
+mod ls;
 mod markov;
 mod reactive;
 
@@ -32,6 +33,7 @@ use crate::rules::{BuildStats, Builder, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
 
 pub use cyclic::Cyclic;
+pub use ls::{OmacoLs, Targets, log_of_plan};
 pub use markov::{Chain, Markov, TransitionMatrix, Weighting};
 pub use reactive::{Conscientious, GreedyOverdue, Random};
 
@@ -123,7 +125,8 @@ impl Rollouts<'_> {
     }
 }
 
-/// Names of the planners of this module.
+/// Names of the rollout planners of this module (`omaco-ls`, a search, is listed by
+/// [`crate::names`] beside the colonies).
 pub const NAMES: &[&str] = &[
     "random",
     "conscientious",
@@ -135,8 +138,15 @@ pub const NAMES: &[&str] = &[
 ];
 
 /// The planner of this module called `name`, if any, with its default parameters (one
-/// rollout). The `[solver]` table has no field these planners read.
-pub fn lookup(name: &str, _table: &SolverTable) -> Option<Box<dyn Planner>> {
+/// rollout). The `[solver]` table has no field the rollout planners read; `omaco-ls` takes
+/// its effort from `ants` × `iterations`.
+pub fn lookup(name: &str, table: &SolverTable) -> Option<Box<dyn Planner>> {
+    if name == "omaco-ls" {
+        // The effort of the colony run the table describes (Table 1: 15 × 200).
+        let d = crate::ColonyParams::default();
+        let effort = table.ants.unwrap_or(d.ants) * table.iterations.unwrap_or(d.iterations);
+        return Some(Box::new(OmacoLs::new(effort)));
+    }
     with_rollouts(name, 1)
 }
 
@@ -151,9 +161,14 @@ pub fn with_rollouts(name: &str, rollouts: usize) -> Option<Box<dyn Planner>> {
         "cyclic" => Box::new(Cyclic::new(rollouts)),
         "markov" => Box::new(Markov::new(Chain::MaxEntropy, rollouts)),
         "markov-rate" => Box::new(Markov::new(Chain::Rate, rollouts)),
+        // Its rollouts are its whole effort: constructions in all.
+        "omaco-ls" => Box::new(OmacoLs::new(rollouts)),
         _ => return None,
     })
 }
+
+/// Most rollouts added to a run whose best plan still forces a move.
+const SAFETY_ROLLOUTS: usize = 64;
 
 /// Rollouts run in parallel this many at a time; ranking and observer calls follow, in
 /// rollout order, so the chunk size never changes a result.
@@ -226,6 +241,32 @@ where
             observer.on_iteration(start + z + 1, rollouts, best_j);
         }
         start += n;
+    }
+    // A plan that forces a move is never returned while another rollout may avoid it: up
+    // to `SAFETY_ROLLOUTS` more, on streams (seed, 1, r), until one builds without.
+    let mut extra = 0;
+    while extra < SAFETY_ROLLOUTS && best.as_ref().is_some_and(|b| b.2.forced > 0) {
+        let n = slots.len().min(SAFETY_ROLLOUTS - extra);
+        slots[..n].par_iter_mut().enumerate().for_each(|(z, s)| {
+            let mut rng = rng::stream(seed, 1, (extra + z) as u64);
+            s.costs = s.builder.build(problem, &mut s.policy, exclusion, &mut rng);
+        });
+        for (z, s) in slots[..n].iter().enumerate() {
+            let stats = s.builder.stats();
+            history.constructions += 1;
+            history.forced_total += stats.forced;
+            if best
+                .as_ref()
+                .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
+            {
+                best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
+                history.best_iteration = rollouts + extra + z + 1;
+            }
+            history
+                .best_per_iteration
+                .push(best.as_ref().map_or(f64::INFINITY, |b| b.0.j));
+        }
+        extra += n;
     }
     let (costs, flat, stats) = best.expect("at least one rollout ran");
     history.forced_in_plan = stats.forced;

@@ -1,0 +1,619 @@
+//! `omaco-ls`: OMACO's model and rules, searched from good starting plans and improved by
+//! a large-neighbourhood search judged by the model's evaluator.
+//!
+//! 1. Targets beyond the neighbours: [`Targets`] keeps, for every task node, its nearest
+//!    task nodes by shortest path (in steps) and the first arc towards each. A UAV on a task
+//!    node picks a target among them by how overdue it will be on arrival against its
+//!    period and by distance, and flies the shortest path there; every task node on the way
+//!    is a visit, and the walk is still made of whole edges under the builder's rules.
+//!    Targets are claimed: another UAV does not aim at a node already aimed at.
+//! 2. Seeds: the plans of the cheap planners (cyclic, conscientious, heuristic-conscientious,
+//!    greedy-overdue), an OMACO run on 30 % of the effort, and rollouts of the target
+//!    policy; the search starts from the best of them, so it never ends worse than any.
+//! 3. Improvement: each round rebuilds, in parallel, `batch` candidates from the incumbent:
+//!    the incumbent's decisions are replayed up to a random step ([`Builder::build_replay`]);
+//!    from there one UAV (four times in five) or the whole fleet flies on by a fresh policy
+//!    while the others keep their logged moves as long as the rules allow. The policy is,
+//!    half the time each, the target policy with freshly drawn weights or OMACO's
+//!    transition rule with the pheromone the seed run left. The best candidate (by the one
+//!    ranking, [`crate::better`]) replaces the incumbent when it ranks above it.
+//!
+//! Same seed, same plan on any number of threads: candidate z of round r draws from
+//! stream (seed, r, z), and the round is reduced in candidate order.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use omaco_graph::{Arc, Discretised};
+use omaco_model::{Costs, Plan, Problem};
+use rand::Rng as _;
+use rayon::prelude::*;
+use serde_json::{Map, Value, json};
+
+use crate::colony::ColonyRun;
+use crate::rules::{BuildStats, Builder, Decision, Logged, Policy, Selection};
+use crate::{
+    Colony, ColonyConfig, ColonyParams, Error, History, Observer, Outcome, Planner, Rng, Silent,
+    rng,
+};
+
+const NONE: u32 = u32::MAX;
+
+/// Targets a UAV may aim at from a node: its nearest task nodes. Bounds the memory
+/// (N × this) and the work of a decision on large sites.
+const BALL: usize = 64;
+
+/// `omaco-ls`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OmacoLs {
+    /// Constructions in all (seeds, rollouts and candidates); the default matches one
+    /// Table 1 OMACO run (15 ants × 200 iterations).
+    pub effort: usize,
+    /// Candidates per improvement round.
+    pub batch: usize,
+}
+
+impl Default for OmacoLs {
+    fn default() -> Self {
+        OmacoLs {
+            effort: 3000,
+            batch: 16,
+        }
+    }
+}
+
+impl OmacoLs {
+    pub fn new(effort: usize) -> Self {
+        OmacoLs {
+            effort,
+            ..Self::default()
+        }
+    }
+}
+
+/// Most constructions `omaco-ls` accepts (as the colony's ants × iterations).
+pub const MAX_EFFORT: usize = 100_000_000;
+
+/// The cheap planners whose plans seed the search.
+const SEED_PLANNERS: &[&str] = &[
+    "cyclic",
+    "conscientious",
+    "heuristic-conscientious",
+    "greedy-overdue",
+];
+
+/// For every task node, its nearest task nodes (itself excluded) by shortest path in
+/// steps, with the local index of the first arc of one such path.
+#[derive(Debug, Clone)]
+pub struct Targets {
+    offsets: Vec<u32>,
+    node: Vec<u32>,
+    steps: Vec<u32>,
+    hop: Vec<u32>,
+}
+
+impl Targets {
+    /// Truncated Dijkstra from every task node over the arcs of G (steps, then metres).
+    pub fn new(g: &Discretised, ball: usize) -> Self {
+        let n = g.task_count();
+        let mut t = Targets {
+            offsets: Vec::with_capacity(n + 1),
+            node: Vec::new(),
+            steps: Vec::new(),
+            hop: Vec::new(),
+        };
+        let mut dist = vec![(u32::MAX, f64::INFINITY); n];
+        let mut first = vec![NONE; n];
+        let mut done = vec![false; n];
+        let mut touched = Vec::new();
+        let mut heap = BinaryHeap::new();
+        t.offsets.push(0);
+        for s in 0..n as u32 {
+            heap.clear();
+            dist[s as usize] = (0, 0.0);
+            touched.push(s);
+            heap.push(Reverse((0u32, Mm(0.0), s)));
+            let mut settled = 0;
+            while let Some(Reverse((d, Mm(len), v))) = heap.pop() {
+                if done[v as usize] || (d, len) != dist[v as usize] {
+                    continue;
+                }
+                done[v as usize] = true;
+                if v != s {
+                    t.node.push(v);
+                    t.steps.push(d);
+                    t.hop.push(first[v as usize]);
+                    settled += 1;
+                    if settled >= ball {
+                        break;
+                    }
+                }
+                for (l, a) in g.arcs(v).iter().enumerate() {
+                    let nd = (d + a.segments, len + a.length);
+                    let cur = dist[a.to as usize];
+                    if !done[a.to as usize] && (nd.0 < cur.0 || (nd.0 == cur.0 && nd.1 < cur.1)) {
+                        if cur.0 == u32::MAX {
+                            touched.push(a.to);
+                        }
+                        dist[a.to as usize] = nd;
+                        first[a.to as usize] = if v == s { l as u32 } else { first[v as usize] };
+                        heap.push(Reverse((nd.0, Mm(nd.1), a.to)));
+                    }
+                }
+            }
+            for &v in &touched {
+                dist[v as usize] = (u32::MAX, f64::INFINITY);
+                first[v as usize] = NONE;
+                done[v as usize] = false;
+            }
+            touched.clear();
+            t.offsets.push(t.node.len() as u32);
+        }
+        t
+    }
+
+    fn range(&self, i: u32) -> std::ops::Range<usize> {
+        self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize
+    }
+}
+
+/// Metres with a total order (lengths are finite and non-negative).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Mm(f64);
+impl Eq for Mm {}
+impl PartialOrd for Mm {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Mm {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+/// Weights of one construction of the target policy, drawn per construction so that the
+/// search sees many trade-offs between urgency and distance.
+#[derive(Debug, Clone, Copy)]
+struct Weights {
+    /// Sharpness of the preference for urgent targets.
+    urgency: f64,
+    /// Penalty on distance (steps, relative to the target's period in steps).
+    distance: f64,
+    /// Share of the urgency measured against the longest period instead of the node's own:
+    /// 1 visits every node at one rate (balanced entropies), 0 just in time.
+    balance: f64,
+    /// Preference for the task nodes with the fewest visits so far: the node with the
+    /// fewest periods bounds the minimum entropy (H_i <= ln of its periods).
+    rarity: f64,
+}
+
+/// The target policy: aims at a task node beyond the neighbours and flies towards it.
+#[derive(Debug)]
+struct Aim<'a> {
+    targets: &'a Targets,
+    periods: &'a [f64],
+    /// Per UAV: its target, or NONE.
+    target: Vec<u32>,
+    /// Per task node: 1 + the UAV aiming at it, or 0.
+    claimed: Vec<u32>,
+    weights: Weights,
+    /// The longest period.
+    t_max: f64,
+    /// Per task node: arrivals committed so far in this construction.
+    visits: Vec<u32>,
+    rng: Rng,
+    /// Scratch: the weights of the targets of one decision.
+    cum: Vec<f64>,
+}
+
+impl<'a> Aim<'a> {
+    fn new(problem: &'a Problem, targets: &'a Targets) -> Self {
+        Aim {
+            targets,
+            periods: &problem.instance.periods,
+            target: Vec::new(),
+            claimed: vec![0; problem.instance.task_count],
+            weights: Weights {
+                urgency: 8.0,
+                distance: 1.0,
+                balance: 0.0,
+                rarity: 0.0,
+            },
+            visits: vec![0; problem.instance.task_count],
+            t_max: problem.instance.periods.iter().copied().fold(0.0, f64::max),
+            rng: rng::stream(0, 0, 0),
+            cum: Vec::with_capacity(BALL),
+        }
+    }
+
+    /// Draws this construction's weights and target choices from `rng`.
+    fn draw(&mut self, rng: &mut Rng) {
+        self.weights = Weights {
+            urgency: 0.5 + 15.5 * rng.random::<f64>(),
+            distance: 3.0 * rng.random::<f64>(),
+            balance: rng.random::<f64>(),
+            rarity: 2.0 * rng.random::<f64>(),
+        };
+        self.rng = rng::stream(rng.random(), 1, 1);
+    }
+
+    /// Picks a new target for `d.uav` among the targets of `d.from` that no other UAV
+    /// aims at (any target when all are claimed).
+    fn retarget(&mut self, d: &Decision<'_>) {
+        let m = d.uav;
+        let old = self.target[m];
+        if old != NONE && self.claimed[old as usize] == m as u32 + 1 {
+            self.claimed[old as usize] = 0;
+        }
+        let range = self.targets.range(d.from);
+        let c = d.step_seconds();
+        let w = self.weights;
+        self.cum.clear();
+        let mut total = 0.0;
+        let mut best = (f64::NEG_INFINITY, NONE);
+        let fewest = range
+            .clone()
+            .map(|e| self.visits[self.targets.node[e] as usize])
+            .min()
+            .unwrap_or(0);
+        for e in range.clone() {
+            let j = self.targets.node[e];
+            let t = self.targets.steps[e] as f64 * c;
+            let period = self.periods[j as usize];
+            // Waiting of j on arrival, against its period.
+            let a = d.waiting(j) + t;
+            let u = ((1.0 - w.balance) * a / period + w.balance * a / self.t_max).min(20.0);
+            let extra = (self.visits[j as usize] - fewest) as f64;
+            let score = w.urgency * u - w.distance * t / period - w.rarity * extra;
+            let free = self.claimed[j as usize] == 0;
+            if free && score > best.0 {
+                best = (score, e as u32);
+            }
+            self.cum.push(if free { score } else { f64::NEG_INFINITY });
+        }
+        if best.1 == NONE {
+            self.target[m] = NONE;
+            return;
+        }
+        // Roulette on exp(score - best): sharp for large urgency weights, exact ties fair.
+        for s in self.cum.iter_mut() {
+            *s = (*s - best.0).exp();
+            total += *s;
+        }
+        let mut r = self.rng.random::<f64>() * total;
+        let mut pick = best.1 as usize - range.start;
+        for (l, &s) in self.cum.iter().enumerate() {
+            if s > 0.0 {
+                pick = l;
+                r -= s;
+                if r < 0.0 {
+                    break;
+                }
+            }
+        }
+        let j = self.targets.node[range.start + pick];
+        self.target[m] = j;
+        self.claimed[j as usize] = m as u32 + 1;
+    }
+}
+
+impl Policy for Aim<'_> {
+    fn selection(&self) -> Selection {
+        Selection::Max
+    }
+
+    fn score(&mut self, d: &Decision<'_>, _arc_index: usize, arc: &Arc) -> f64 {
+        // Only reached through `score_all`'s fallback shape: urgency per step.
+        d.waiting(arc.to) / self.periods[arc.to as usize] / arc.segments as f64
+    }
+
+    fn score_all(&mut self, d: &Decision<'_>, _base: usize, arcs: &[Arc], out: &mut [f64]) {
+        let m = d.uav;
+        let t = self.target[m];
+        let hop = (t != NONE && t != d.from)
+            .then(|| {
+                self.targets
+                    .range(d.from)
+                    .find(|&e| self.targets.node[e] == t)
+                    .map(|e| self.targets.hop[e])
+            })
+            .flatten();
+        let hop = match hop {
+            Some(h) => h,
+            None => {
+                self.retarget(d);
+                let t = self.target[m];
+                self.targets
+                    .range(d.from)
+                    .find(|&e| self.targets.node[e] == t)
+                    .map_or(NONE, |e| self.targets.hop[e])
+            }
+        };
+        for (l, (o, a)) in out.iter_mut().zip(arcs).enumerate() {
+            // Other arcs rank by urgency per step, below the arc towards the target, so
+            // that a refused hop falls back on the most useful neighbour.
+            let u = d.waiting(a.to) / self.periods[a.to as usize] / a.segments as f64;
+            *o = if l as u32 == hop { 1e12 } else { u.min(1e9) };
+        }
+    }
+
+    fn chosen(&mut self, _d: &Decision<'_>, _arc_index: usize, arc: &Arc) {
+        self.visits[arc.to as usize] += 1;
+    }
+
+    fn reset(&mut self, uavs: usize) {
+        self.visits.fill(0);
+        self.target.clear();
+        self.target.resize(uavs, NONE);
+        self.claimed.fill(0);
+    }
+}
+
+/// The decisions of a plan, as the builder would log them: at every step at which a UAV
+/// stands on a task node before the last step, the arc it flies next. `None` when the plan
+/// is not a walk of whole edges on `problem`'s graph.
+pub fn log_of_plan(problem: &Problem, plan: &Plan) -> Option<Vec<Logged>> {
+    let g = &problem.graph;
+    let k = problem.instance.horizon;
+    let mut log = Vec::new();
+    for (m, path) in plan.paths.iter().enumerate() {
+        if path.len() != k {
+            return None;
+        }
+        let mut step = 0;
+        while step + 1 < k {
+            let i = path[step];
+            if !g.is_task(i) {
+                return None;
+            }
+            let next = path[step + 1];
+            let local = g.arcs(i).iter().position(|a| {
+                let e = g.edge(a.edge);
+                if a.segments == 1 {
+                    next == a.to
+                } else {
+                    next == e.node_at(i, 1)
+                }
+            })?;
+            log.push(Logged {
+                step: step as u32,
+                uav: m as u32,
+                local: local as u32,
+            });
+            step += g.arcs(i)[local].segments as usize;
+        }
+    }
+    log.sort_by_key(|l| (l.step, l.uav));
+    Some(log)
+}
+
+/// A candidate plan: its decisions, costs and counts.
+#[derive(Debug, Clone)]
+struct Found {
+    log: Vec<Logged>,
+    paths: Vec<u32>,
+    costs: Costs,
+    stats: BuildStats,
+}
+
+struct Slot<'a> {
+    builder: Builder,
+    aim: Aim<'a>,
+    costs: Costs,
+}
+
+/// Flies `policy` from the incumbent's log (or afresh without one).
+#[allow(clippy::too_many_arguments)]
+fn candidate<P: Policy + ?Sized>(
+    builder: &mut Builder,
+    problem: &Problem,
+    policy: &mut P,
+    exclusion: bool,
+    rng: &mut Rng,
+    incumbent: Option<&[Logged]>,
+    uavs: usize,
+) -> Costs {
+    let k = problem.instance.horizon;
+    match incumbent {
+        Some(log) => {
+            let cut = rng.random_range(0..k.max(1) as u32);
+            // Mostly one UAV re-routed from the cut, the others kept; now and then the
+            // whole fleet's suffix.
+            let reroute = (rng.random::<f64>() < 0.8).then(|| rng.random_range(0..uavs));
+            builder.build_replay(problem, policy, exclusion, rng, log, cut, reroute)
+        }
+        None => builder.build(problem, policy, exclusion, rng),
+    }
+}
+
+impl Planner for OmacoLs {
+    fn name(&self) -> &str {
+        "omaco-ls"
+    }
+
+    fn params(&self) -> Map<String, Value> {
+        let v = json!({
+            "effort": self.effort,
+            "batch": self.batch,
+            "targets": BALL,
+            "seeds": SEED_PLANNERS,
+        });
+        match v {
+            Value::Object(m) => m,
+            _ => unreachable!(),
+        }
+    }
+
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        if self.effort == 0 || self.effort > MAX_EFFORT {
+            return Err(Error::Parameter(format!(
+                "effort = {} (must lie in 1..={MAX_EFFORT})",
+                self.effort
+            )));
+        }
+        if self.batch == 0 || self.batch > 1024 {
+            return Err(Error::Parameter(format!(
+                "batch = {} (must lie in 1..=1024)",
+                self.batch
+            )));
+        }
+        super::check(problem, 1)?;
+        let k = problem.instance.horizon;
+        let uavs = problem.instance.uav_count();
+        let targets = Targets::new(&problem.graph, BALL);
+        let mut history = History::default();
+        let mut best: Option<Found> = None;
+        let offer = |best: &mut Option<Found>, f: Found| {
+            if best
+                .as_ref()
+                .is_none_or(|b| crate::better(&f.costs, &f.stats, &b.costs, &b.stats))
+            {
+                *best = Some(f);
+            }
+        };
+        // A plan of another planner enters as its decisions, flown again by the builder (so
+        // that a repair can still mend what it forced).
+        let mut scratch = Builder::new(problem);
+        let mut replay_plan = |plan: &Plan, history: &mut History| -> Option<Found> {
+            let log = log_of_plan(problem, plan)?;
+            let mut rng = rng::stream(seed, 0, 0);
+            let mut aim = Aim::new(problem, &targets);
+            let costs =
+                scratch.build_replay(problem, &mut aim, false, &mut rng, &log, u32::MAX, None);
+            history.constructions += 1;
+            Some(Found {
+                log: scratch.log().to_vec(),
+                paths: scratch.flat_paths().to_vec(),
+                costs,
+                stats: scratch.stats(),
+            })
+        };
+        // 1. Seeds: the cheap planners, then a short colony run (a tenth of the effort).
+        for name in SEED_PLANNERS {
+            let planner = super::with_rollouts(name, 1).expect("a known planner");
+            if let Ok(out) = planner.plan(problem, seed, &mut Silent) {
+                history.constructions += out.history.constructions;
+                if let Some(f) = replay_plan(&out.plan, &mut history) {
+                    offer(&mut best, f);
+                }
+            }
+        }
+        let colony_effort = (self.effort * 3 / 10).max(1);
+        let ants = 15.min(colony_effort);
+        let params = ColonyParams {
+            ants,
+            iterations: (colony_effort / ants).max(1),
+            ..ColonyParams::default()
+        };
+        let colony = Colony::new(ColonyConfig::omaco().with_params(params));
+        let mut transition = None;
+        if let Ok(mut run) = ColonyRun::new(&colony, problem, seed) {
+            for _ in 0..params.iterations {
+                run.iterate();
+            }
+            let (out, t) = run.finish_with_transition();
+            transition = Some(t);
+            history.constructions += out.history.constructions;
+            if let Some(f) = replay_plan(&out.plan, &mut history) {
+                offer(&mut best, f);
+            }
+        }
+
+        // 2 and 3. Rounds of `batch` candidates: fresh rollouts of the target policy for the
+        // first tenth of the remaining effort, then rebuilds of the incumbent's suffix.
+        let remaining = self
+            .effort
+            .saturating_sub(history.constructions)
+            .max(self.batch);
+        let rounds = remaining.div_ceil(self.batch);
+        let fresh_rounds = (rounds / 10).max(1);
+        let mut slots: Vec<Slot<'_>> = (0..self.batch)
+            .map(|_| Slot {
+                builder: Builder::new(problem),
+                aim: Aim::new(problem, &targets),
+                costs: Costs::combine(0.0, 0.0, 1.0),
+            })
+            .collect();
+        for round in 0..rounds {
+            let incumbent = best
+                .as_ref()
+                .map(|b| &b.log[..])
+                .filter(|_| round >= fresh_rounds);
+            slots.par_iter_mut().enumerate().for_each(|(z, s)| {
+                let mut rng = rng::stream(seed, round as u64 + 1, z as u64);
+                s.aim.draw(&mut rng);
+                // Half the candidates go on by the colony's rule with its pheromone (OMACO's
+                // choice among neighbours), half by the target policy.
+                s.costs = match transition.as_ref().filter(|_| rng.random::<f64>() < 0.5) {
+                    Some(t) => {
+                        let mut p = t.policy();
+                        candidate(
+                            &mut s.builder,
+                            problem,
+                            &mut p,
+                            true,
+                            &mut rng,
+                            incumbent,
+                            uavs,
+                        )
+                    }
+                    None => candidate(
+                        &mut s.builder,
+                        problem,
+                        &mut s.aim,
+                        false,
+                        &mut rng,
+                        incumbent,
+                        uavs,
+                    ),
+                };
+            });
+            let mut pick: Option<usize> = None;
+            for (z, s) in slots.iter().enumerate() {
+                history.constructions += 1;
+                history.forced_total += s.builder.stats().forced;
+                let stats = s.builder.stats();
+                let beats = |c: &Costs, st: &BuildStats| crate::better(&s.costs, &stats, c, st);
+                let over_pick =
+                    pick.is_none_or(|p| beats(&slots[p].costs, &slots[p].builder.stats()));
+                if over_pick && best.as_ref().is_none_or(|b| beats(&b.costs, &b.stats)) {
+                    pick = Some(z);
+                }
+            }
+            if let Some(p) = pick {
+                let s = &slots[p];
+                best = Some(Found {
+                    log: s.builder.log().to_vec(),
+                    paths: s.builder.flat_paths().to_vec(),
+                    costs: s.costs,
+                    stats: s.builder.stats(),
+                });
+            }
+            let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.costs.j);
+            history.best_per_iteration.push(best_j);
+            observer.on_iteration(round + 1, rounds, best_j);
+        }
+        let best = best.expect("at least one construction ran");
+        // model.md: the first round whose best-so-far J equals the final J.
+        history.best_iteration = history
+            .best_per_iteration
+            .iter()
+            .position(|&j| j == best.costs.j || (j.is_nan() && best.costs.j.is_nan()))
+            .map_or(1, |p| p + 1);
+        history.forced_in_plan = best.stats.forced;
+        history.uncovered_in_plan = best.stats.uncovered;
+        history.taboo_released = best.stats.taboo_released;
+        history.lock_released = best.stats.lock_released;
+        Ok(Outcome {
+            plan: Plan::new(best.paths.chunks(k).map(<[u32]>::to_vec).collect()),
+            costs: best.costs,
+            history,
+        })
+    }
+}
