@@ -87,15 +87,25 @@ for sites within 5 km of the origin the error is below 0.7 % of the distance (35
 5 km), see docs/cli.md.
 
 Formats:
-  geojson   one file: a FeatureCollection, one LineString per UAV ([lon, lat])
-  qgc-wpl   a folder: uav-<id>.waypoints per UAV, QGroundControl WPL 110 (home, then
-            NAV_WAYPOINTs at --altitude metres relative to home)
-  csv       one file: uav,step,time_s,node,x,y for every step (local metres, no origin)
+  geojson   one file: a FeatureCollection, one route per UAV ([lon, lat], with the step
+            and time of every vertex) and one Point per task node
+  qgc-wpl   a folder: uav-<id>.waypoints per UAV, QGroundControl WPL 110
+  qgc-plan  a folder: uav-<id>.plan per UAV, QGroundControl's JSON plan
+  csv       one file: uav,step,time_s,index,kind,label,x_m,y_m[,lat_deg,lon_deg] for
+            every step (lat/lon when --origin is given)
+
+Missions (qgc-wpl, qgc-plan): home (spread around the first waypoint by --home-offset),
+NAV_TAKEOFF to the UAV's layer (--altitude + (m - 1) x --altitude-step), then the route
+with DO_CHANGE_SPEED items so that every waypoint is reached at the plan's step (within
+0.1 s; time 0 = reaching the first waypoint), then --end (rtl, land or loop). A report per
+UAV gives legs, speeds, turns sharper than --turn-threshold and the arrival error left.
+The mission flags are refused with the other formats.
 
 Examples:
   omaco export paper-complete-10.plan.json --format geojson --out plan.geojson
   omaco export paper-complete-10.plan.json --format qgc-wpl --origin 52.52,13.405 --altitude 40 --out missions
-  omaco export paper-complete-10.plan.json --format csv --out steps.csv";
+  omaco export paper-complete-10.plan.json --format qgc-plan --altitude 30 --altitude-step 5 --end land --out plans
+  omaco export paper-complete-10.plan.json --format csv --origin 52.52,13.405 --out steps.csv";
 
 const IMPORT_HELP: &str = "\
 Reads a patrolling_sim .graph map and writes a scenario TOML with δ = 40 m and v = 8 m/s.
@@ -108,6 +118,15 @@ comment at the top of the file.
 Examples:
   omaco import-graph grid.graph --out grid.toml
   omaco import-graph cumberland.graph --scale 50 --period 600 --uavs 4 --steps 800 --out cumberland.toml";
+
+const VIEW_HELP: &str = "\
+Writes one HTML file with everything inline (no network, no CDN): the graph, each UAV
+moving step by step, a time slider with play/pause, task nodes coloured by their waiting
+time against their period, and a node's visits, periods and entropy on hover. The page
+opens at the step of a URL fragment `#step=K` (e.g. plan.html#step=120).
+
+Example:
+  omaco view paper-complete-10.plan.json --out plan.html";
 
 #[derive(Debug, Parser)]
 #[command(
@@ -146,6 +165,9 @@ pub enum Command {
     /// Make a scenario file of a patrolling_sim .graph map
     #[command(after_help = IMPORT_HELP)]
     ImportGraph(ImportArgs),
+    /// Write a self-contained HTML page that plays a plan in the browser
+    #[command(after_help = VIEW_HELP)]
+    View(ViewArgs),
 }
 
 /// A whole number >= 1.
@@ -326,6 +348,19 @@ pub enum ExportFormat {
     QgcWpl,
     /// Every step of every UAV, local metres
     Csv,
+    /// QGroundControl .plan (JSON), one file per UAV in a folder
+    QgcPlan,
+}
+
+/// What a mission does after its last waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EndArg {
+    /// Return to launch
+    Rtl,
+    /// Land at the last waypoint
+    Land,
+    /// Fly the route again (DO_JUMP back to the first waypoint, for ever)
+    Loop,
 }
 
 #[derive(Debug, Args)]
@@ -340,11 +375,41 @@ pub struct ExportArgs {
     /// PX4/ArduPilot simulators' default home]
     #[arg(long, value_name = "LAT,LON", value_parser = origin, allow_hyphen_values = true)]
     pub origin: Option<omaco_cli::geo::Origin>,
-    /// Flight altitude relative to home, metres (qgc-wpl)
-    #[arg(long, value_name = "M", value_parser = non_negative_f64, default_value_t = 30.0, allow_hyphen_values = true)]
-    pub altitude: f64,
-    /// Output file (geojson, csv) or folder (qgc-wpl)
+    /// Altitude of the first UAV relative to home, metres [default: 30] (missions)
+    #[arg(long, value_name = "M", value_parser = non_negative_f64, allow_hyphen_values = true)]
+    pub altitude: Option<f64>,
+    /// Each further UAV flies this many metres higher [default: 5] (missions)
+    #[arg(long, value_name = "M", value_parser = non_negative_f64, allow_hyphen_values = true)]
+    pub altitude_step: Option<f64>,
+    /// Homes spread on a circle of this radius around the first waypoint, metres
+    /// [default: 10] (missions)
+    #[arg(long, value_name = "M", value_parser = non_negative_f64, allow_hyphen_values = true)]
+    pub home_offset: Option<f64>,
+    /// Slowest leg speed allowed, m/s [default: 0.5] (missions)
+    #[arg(long, value_name = "V", value_parser = positive_f64, allow_hyphen_values = true)]
+    pub min_speed: Option<f64>,
+    /// Fastest leg speed allowed, m/s [default: 20] (missions)
+    #[arg(long, value_name = "V", value_parser = positive_f64, allow_hyphen_values = true)]
+    pub max_speed: Option<f64>,
+    /// After the last waypoint [default: rtl] (missions)
+    #[arg(long, value_enum)]
+    pub end: Option<EndArg>,
+    /// Turns sharper than this (change of heading, degrees) are reported [default: 90]
+    /// (missions)
+    #[arg(long, value_name = "DEG", value_parser = non_negative_f64, allow_hyphen_values = true)]
+    pub turn_threshold: Option<f64>,
+    /// Output file (geojson, csv) or folder (qgc-wpl, qgc-plan)
     #[arg(short, long, value_name = "PATH")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Plan file (omaco-plan/1)
+    #[arg(value_name = "PLAN.json")]
+    pub plan: PathBuf,
+    /// HTML file to write
+    #[arg(short, long, value_name = "PAGE.html")]
     pub out: PathBuf,
 }
 

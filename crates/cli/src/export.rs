@@ -1,4 +1,4 @@
-//! Plans out to other programs: waypoints, GeoJSON, QGroundControl WPL 110 and CSV.
+//! Plans out to other programs: waypoints, GeoJSON and CSV (missions: [`crate::mission`]).
 //!
 //! Waypoints of a UAV are the positions of its path that a flight controller needs: the
 //! first and the last, every task node, and every node where the direction changes (a
@@ -6,10 +6,10 @@
 //! along one edge of G is one leg, as it would be flown. The CSV keeps every step.
 
 use omaco_model::PlanFile;
+use omaco_model::planfile::NodeKind;
 use serde_json::{Value, json};
 
 use crate::geo::Origin;
-use crate::wpl::{self, WplItem};
 
 /// One waypoint of a UAV: the step (1-based) at which it is reached, the generalised node,
 /// its local position in metres.
@@ -108,7 +108,7 @@ fn positions(file: &PlanFile) -> (Vec<[f64; 2]>, usize) {
     let tasks = file
         .nodes
         .iter()
-        .take_while(|n| n.kind == omaco_model::planfile::NodeKind::Task)
+        .take_while(|n| n.kind == NodeKind::Task)
         .count();
     (pos, tasks)
 }
@@ -123,73 +123,140 @@ pub fn plan_waypoints(file: &PlanFile) -> Vec<(usize, Vec<Waypoint>)> {
         .collect()
 }
 
-/// A GeoJSON FeatureCollection: one LineString Feature per UAV through its waypoints,
-/// coordinates `[lon, lat]`, properties `uav`, `planner`, `seed`, `scenario`, `waypoints`.
-/// A path of one position is written as a LineString of two equal positions.
+/// A GeoJSON FeatureCollection (RFC 7946), coordinates `[lon, lat]`:
+///
+/// - one Feature per UAV (`"kind": "route"`) through its waypoints: a `LineString`, a
+///   `MultiLineString` where the route crosses the antimeridian (split there, §3.1.9), a
+///   `Point` for a route of one position, `null` geometry for an empty path (never an
+///   empty geometry). Properties `uav`, `planner`, `seed`, `scenario`, `waypoints`, and
+///   `steps` and `times_s`, parallel to the coordinates (nested like them): the plan step
+///   k of each vertex and its time (k - 1) c in seconds. A vertex added at an antimeridian
+///   crossing carries the interpolated (fractional) step and time.
+/// - one `Point` Feature per task node (`"kind": "task"`): `index`, `label`, `period_s`.
 pub fn geojson(file: &PlanFile, origin: Origin) -> Value {
-    let features: Vec<Value> = plan_waypoints(file)
+    let c = file.step_seconds;
+    let mut features: Vec<Value> = plan_waypoints(file)
         .into_iter()
         .map(|(id, wps)| {
-            let mut coords: Vec<Value> = wps
+            let points: Vec<(f64, f64, f64)> = wps
                 .iter()
                 .map(|w| {
                     let (lat, lon) = origin.to_geo(w.x, w.y);
-                    json!([lon, lat])
+                    (lon, lat, w.step as f64)
                 })
                 .collect();
-            if coords.len() == 1 {
-                coords.push(coords[0].clone());
-            }
+            let coords = |part: &[(f64, f64, f64)]| -> Vec<Value> {
+                part.iter().map(|p| json!([p.0, p.1])).collect()
+            };
+            let steps = |part: &[(f64, f64, f64)]| -> Vec<Value> {
+                part.iter().map(|p| step_value(p.2)).collect()
+            };
+            let times = |part: &[(f64, f64, f64)]| -> Vec<Value> {
+                part.iter().map(|p| json!((p.2 - 1.0) * c)).collect()
+            };
+            let (geometry, st, ti) = match points.len() {
+                0 => (Value::Null, json!([]), json!([])),
+                1 => (
+                    json!({ "type": "Point", "coordinates": [points[0].0, points[0].1] }),
+                    json!(steps(&points)),
+                    json!(times(&points)),
+                ),
+                _ => {
+                    let parts = split_antimeridian(&points);
+                    if parts.len() == 1 {
+                        (
+                            json!({ "type": "LineString", "coordinates": coords(&parts[0]) }),
+                            json!(steps(&parts[0])),
+                            json!(times(&parts[0])),
+                        )
+                    } else {
+                        (
+                            json!({
+                                "type": "MultiLineString",
+                                "coordinates": parts.iter().map(|p| coords(p)).collect::<Vec<_>>(),
+                            }),
+                            json!(parts.iter().map(|p| steps(p)).collect::<Vec<_>>()),
+                            json!(parts.iter().map(|p| times(p)).collect::<Vec<_>>()),
+                        )
+                    }
+                }
+            };
             json!({
                 "type": "Feature",
                 "properties": {
+                    "kind": "route",
                     "uav": id,
                     "planner": file.planner.name,
                     "seed": file.planner.seed,
                     "scenario": file.scenario,
                     "waypoints": wps.len(),
+                    "steps": st,
+                    "times_s": ti,
                 },
-                "geometry": { "type": "LineString", "coordinates": coords },
+                "geometry": geometry,
             })
         })
         .collect();
+    for n in file.nodes.iter().filter(|n| n.kind == NodeKind::Task) {
+        let (lat, lon) = origin.to_geo(n.x, n.y);
+        features.push(json!({
+            "type": "Feature",
+            "properties": {
+                "kind": "task",
+                "index": n.index,
+                "label": n.label,
+                "period_s": n.period,
+            },
+            "geometry": { "type": "Point", "coordinates": [lon, lat] },
+        }));
+    }
     json!({ "type": "FeatureCollection", "features": features })
 }
 
-/// The QGC WPL 110 mission of one UAV: item 0 the home position at the first waypoint
-/// (current = 1, frame 0 global, altitude 0), then one NAV_WAYPOINT (16) per waypoint at
-/// `altitude` metres relative to home (frame 3).
-pub fn mission(wps: &[Waypoint], origin: Origin, altitude: f64) -> Vec<WplItem> {
-    let mut items = Vec::with_capacity(wps.len() + 1);
-    if let Some(first) = wps.first() {
-        let (lat, lon) = origin.to_geo(first.x, first.y);
-        items.push(WplItem {
-            index: 0,
-            current: true,
-            frame: wpl::FRAME_GLOBAL,
-            command: wpl::NAV_WAYPOINT,
-            params: [0.0; 4],
-            lat,
-            lon,
-            alt: 0.0,
-            autocontinue: true,
-        });
+/// A step as JSON: a whole number where it is one.
+fn step_value(k: f64) -> Value {
+    if k.fract() == 0.0 && k.abs() < 1e15 {
+        json!(k as i64)
+    } else {
+        json!(k)
     }
-    for (i, w) in wps.iter().enumerate() {
-        let (lat, lon) = origin.to_geo(w.x, w.y);
-        items.push(WplItem {
-            index: i + 1,
-            current: false,
-            frame: wpl::FRAME_GLOBAL_RELATIVE_ALT,
-            command: wpl::NAV_WAYPOINT,
-            params: [0.0; 4],
-            lat,
-            lon,
-            alt: altitude,
-            autocontinue: true,
-        });
+}
+
+/// Splits a line of (lon, lat, step) vertices, longitudes in [-180, 180], where a segment
+/// crosses the antimeridian (taken as the shorter way round: |Δlon| > 180): the part before
+/// ends at ±180 and the next starts at ∓180, at the interpolated latitude and step.
+pub fn split_antimeridian(points: &[(f64, f64, f64)]) -> Vec<Vec<(f64, f64, f64)>> {
+    let mut parts = vec![Vec::new()];
+    for (i, &p) in points.iter().enumerate() {
+        if i > 0 {
+            let a = points[i - 1];
+            let d = p.0 - a.0;
+            if d.abs() > 180.0 {
+                // Unwrap p's longitude next to a's and cut at the side a is on.
+                let lon = if d > 0.0 { p.0 - 360.0 } else { p.0 + 360.0 };
+                let edge = if a.0 >= 0.0 { 180.0 } else { -180.0 };
+                let f = (edge - a.0) / (lon - a.0);
+                let lat = a.1 + f * (p.1 - a.1);
+                let step = a.2 + f * (p.2 - a.2);
+                let last = parts.last_mut().expect("one part at least");
+                if last.last().is_none_or(|q: &(f64, f64, f64)| q.0 != edge) {
+                    last.push((edge, lat, step));
+                }
+                parts.push(vec![(-edge, lat, step)]);
+                if p.0 == -edge {
+                    // p lies on the line itself: it starts the new part.
+                    parts.last_mut().expect("just pushed").pop();
+                }
+            }
+        }
+        parts.last_mut().expect("one part at least").push(p);
     }
-    items
+    // A part of one vertex (a crossing at a route's first or last point) is no line.
+    parts.retain(|p| p.len() >= 2);
+    if parts.is_empty() {
+        parts.push(points.to_vec());
+    }
+    parts
 }
 
 /// The file name of UAV `id`'s mission in a QGC WPL export folder.
@@ -197,24 +264,42 @@ pub fn wpl_file_name(id: usize) -> String {
     format!("uav-{id}.waypoints")
 }
 
-/// Every step of every UAV: `uav,step,time_s,node,x,y`, with time_s = (step - 1) c and
-/// `node` the node's label in the plan file (a task node's id, `v<k>` for a virtual node).
-pub fn csv(file: &PlanFile) -> String {
+/// Every step of every UAV, one row each: `uav,step,time_s,index,kind,label,x_m,y_m`,
+/// then `lat_deg,lon_deg` when an origin is given. `time_s` = (step - 1) c; `index` the
+/// node's index in the plan file (unique, unlike labels: a task node may be called `v3`
+/// like virtual node 3); `kind` `task` or `virtual`; `label` the plan file's label.
+pub fn csv(file: &PlanFile, origin: Option<Origin>) -> String {
     use std::fmt::Write;
-    let mut out = String::from("uav,step,time_s,node,x,y\n");
+    let mut out = String::from("uav,step,time_s,index,kind,label,x_m,y_m");
+    out.push_str(if origin.is_some() {
+        ",lat_deg,lon_deg\n"
+    } else {
+        "\n"
+    });
     for u in &file.uavs {
         for (k0, &v) in u.path.iter().enumerate() {
             let node = &file.nodes[v as usize];
-            let _ = writeln!(
+            let kind = match node.kind {
+                NodeKind::Task => "task",
+                NodeKind::Virtual => "virtual",
+            };
+            let _ = write!(
                 out,
-                "{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{}",
                 u.id,
                 k0 + 1,
                 k0 as f64 * file.step_seconds,
+                v,
+                kind,
                 csv_field(&node.label),
                 node.x,
                 node.y
             );
+            if let Some(o) = origin {
+                let (lat, lon) = o.to_geo(node.x, node.y);
+                let _ = write!(out, ",{lat:.8},{lon:.8}");
+            }
+            out.push('\n');
         }
     }
     out
@@ -279,6 +364,29 @@ mod tests {
         assert_eq!(nodes(&w), vec![0, 1]);
         assert!(waypoints(&pos(), 3, &[]).is_empty());
         assert_eq!(nodes(&waypoints(&pos(), 3, &[2])), vec![2]);
+    }
+
+    #[test]
+    fn antimeridian_crossings_split_the_line() {
+        // 179 -> -179 crosses at 180, halfway: latitude and step interpolated.
+        let parts = split_antimeridian(&[(179.0, 0.0, 1.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]);
+        assert_eq!(parts.len(), 2, "{parts:?}");
+        assert_eq!(parts[0], vec![(179.0, 0.0, 1.0), (180.0, 1.0, 2.0)]);
+        assert_eq!(parts[1], vec![(-180.0, 1.0, 2.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]);
+        // Westwards too, and back again: three parts.
+        let parts = split_antimeridian(&[
+            (-179.5, 0.0, 1.0),
+            (179.5, 0.0, 2.0),
+            (-179.5, 0.0, 3.0),
+            (-179.0, 0.0, 4.0),
+        ]);
+        assert_eq!(parts.len(), 3, "{parts:?}");
+        assert_eq!(parts[0].last().unwrap().0, -180.0);
+        assert_eq!(parts[1][0].0, 180.0);
+        assert!(parts.iter().all(|p| p.len() >= 2));
+        // No crossing: one part, unchanged.
+        let line = vec![(10.0, 0.0, 1.0), (-10.0, 0.0, 2.0)];
+        assert_eq!(split_antimeridian(&line), vec![line]);
     }
 
     #[test]

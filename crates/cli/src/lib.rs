@@ -8,6 +8,9 @@
 //! - [`export`]: the waypoints of a plan (task nodes and corners) and the GeoJSON, QGC WPL
 //!   and CSV exports;
 //! - [`wpl`]: the QGroundControl `QGC WPL 110` writer and reader;
+//! - [`mission`]: flyable missions (takeoff, timed speeds, RTL/land/loop, per-UAV
+//!   altitude layers and homes), their report, and the QGroundControl `.plan` JSON;
+//! - [`viewer`]: the self-contained HTML page of `omaco view`;
 //! - [`stats`]: the summary table of `omaco compare`, on `omaco-repro`'s `Summary` and
 //!   `Table`.
 //!
@@ -16,5 +19,7 @@
 
 pub mod export;
 pub mod geo;
+pub mod mission;
 pub mod stats;
+pub mod viewer;
 pub mod wpl;

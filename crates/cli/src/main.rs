@@ -13,6 +13,7 @@ mod cmd_import;
 mod cmd_plot;
 mod cmd_solve;
 mod cmd_verify;
+mod cmd_view;
 mod common;
 mod errors;
 
@@ -36,6 +37,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd_plot::run(a),
         Command::Export(a) => cmd_export::run(a),
         Command::ImportGraph(a) => cmd_import::run(a),
+        Command::View(a) => cmd_view::run(a),
     };
     match result {
         Ok(code) => code,

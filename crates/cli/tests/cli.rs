@@ -194,9 +194,10 @@ fn export_all(dir: &Path, plan: &Path, file: &PlanFile) {
     let g = read_json(&gj);
     assert_eq!(g["type"], "FeatureCollection");
     let features = g["features"].as_array().unwrap();
-    assert_eq!(features.len(), uavs);
+    assert_eq!(features.len(), uavs + file.metrics.per_node.len());
     for (f, (id, wps)) in features.iter().zip(&expected) {
         assert_eq!(f["type"], "Feature");
+        assert_eq!(f["properties"]["kind"], "route");
         assert_eq!(f["properties"]["uav"], *id);
         assert_eq!(f["properties"]["planner"], "omaco");
         assert_eq!(f["properties"]["seed"], 3);
@@ -239,13 +240,18 @@ fn export_all(dir: &Path, plan: &Path, file: &PlanFile) {
         let text = fs::read_to_string(folder.join(format!("uav-{id}.waypoints"))).unwrap();
         assert!(text.starts_with("QGC WPL 110\n"));
         let items = wpl::parse(&text).unwrap();
-        assert_eq!(items.len(), wps.len() + 1);
         let home = &items[0];
         assert!(home.current && home.frame == 0 && home.command == 16);
-        assert_eq!((home.lat, home.lon), (items[1].lat, items[1].lon));
-        for (it, w) in items[1..].iter().zip(wps) {
+        // Takeoff, then the route's waypoints (speed items between them), then RTL.
+        assert_eq!(items[1].command, 22);
+        assert_eq!(items.last().unwrap().command, 20);
+        let route: Vec<&wpl::WplItem> = items[2..].iter().filter(|it| it.command == 16).collect();
+        assert_eq!(route.len(), wps.len());
+        // UAV m flies 5 m above UAV m - 1 (the default --altitude-step).
+        let layer = 40.0 + 5.0 * (id - 1) as f64;
+        for (it, w) in route.iter().zip(wps) {
             assert!(!it.current && it.frame == 3 && it.command == 16 && it.autocontinue);
-            assert_eq!(it.alt, 40.0);
+            assert_eq!(it.alt, layer);
             let (x, y) = origin.to_local(it.lat, it.lon);
             // 8 decimals of a degree: about a millimetre.
             assert!(
@@ -279,16 +285,21 @@ fn export_all(dir: &Path, plan: &Path, file: &PlanFile) {
     );
     let text = fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("uav,step,time_s,node,x,y"));
+    assert_eq!(
+        lines.next(),
+        Some("uav,step,time_s,index,kind,label,x_m,y_m")
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), uavs * file.horizon);
     let r = &rows[file.horizon + 4]; // UAV 2, step 5
     assert_eq!((r[0], r[1]), ("2", "5"));
     assert_eq!(r[2].parse::<f64>().unwrap(), 4.0 * file.step_seconds);
-    let node = &file.nodes[file.uavs[1].path[4] as usize];
-    assert_eq!(r[3], node.label);
-    assert_eq!(r[4].parse::<f64>().unwrap(), node.x);
-    assert_eq!(r[5].parse::<f64>().unwrap(), node.y);
+    let v = file.uavs[1].path[4];
+    let node = &file.nodes[v as usize];
+    assert_eq!(r[3], v.to_string());
+    assert_eq!(r[5], node.label);
+    assert_eq!(r[6].parse::<f64>().unwrap(), node.x);
+    assert_eq!(r[7].parse::<f64>().unwrap(), node.y);
 }
 
 #[test]
@@ -882,6 +893,7 @@ fn help_on_every_command_and_version() {
         "plot",
         "export",
         "import-graph",
+        "view",
     ] {
         let h = ok(d, &[cmd, "--help"]);
         assert!(h.stdout.contains("Example"), "{cmd}: {}", h.stdout);
