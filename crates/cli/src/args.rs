@@ -73,8 +73,10 @@ Examples:
 
 const PLOT_HELP: &str = "\
 Writes DIR/graph.svg, DIR/graph.png (the discretised graph), DIR/paths.svg,
-DIR/paths.png (the UAV paths) and DIR/periods.svg, DIR/periods.png (each task node's
-periods against T_i). DIR is created if it does not exist (its parent must).
+DIR/paths.png (the UAV paths), DIR/periods.svg, DIR/periods.png (each task node's
+periods against T_i) and DIR/timeline.svg, DIR/timeline.png (steps against UAVs, every
+task-node visit marked, late ones in red). Labels are drawn only where they fit. DIR is
+created if it does not exist (its parent must).
 
 Example:
   omaco plot paper-complete-10.plan.json --out figures";

@@ -53,12 +53,9 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
         ExportFormat::QgcPlan => "qgc-plan",
     };
     let is_mission = matches!(a.format, ExportFormat::QgcWpl | ExportFormat::QgcPlan);
-    if !is_mission
-        && let Some((flag, _)) = mission_flags(&a).into_iter().find(|(_, given)| *given)
+    if !is_mission && let Some((flag, _)) = mission_flags(&a).into_iter().find(|(_, given)| *given)
     {
-        bail!(
-            "{flag} is not used by --format {format_name}; it sets missions (qgc-wpl, qgc-plan)"
-        );
+        bail!("{flag} is not used by --format {format_name}; it sets missions (qgc-wpl, qgc-plan)");
     }
     let (file, instance) = common::read_plan(&a.plan)?;
     export::check_nodes(&file).map_err(|e| anyhow!("{}: {e}", a.plan.display()))?;

@@ -1,4 +1,4 @@
-//! `omaco plot`: the graph, paths and periods figures of a plan file, SVG and PNG.
+//! `omaco plot`: the graph, paths, periods and timeline figures of a plan file, SVG and PNG.
 
 use std::fmt::Write;
 use std::process::ExitCode;
@@ -45,6 +45,13 @@ pub fn run(a: PlotArgs) -> Result<ExitCode, Error> {
             &eval,
             &format!("Periods: {what}"),
             &stage.join("periods"),
+        )
+        .map_err(errors::figure)?);
+        add(figures::timeline(
+            &instance,
+            &plan,
+            &format!("Timeline: {what}"),
+            &stage.join("timeline"),
         )
         .map_err(errors::figure)?);
         Ok(names)

@@ -369,10 +369,14 @@ mod tests {
     #[test]
     fn antimeridian_crossings_split_the_line() {
         // 179 -> -179 crosses at 180, halfway: latitude and step interpolated.
-        let parts = split_antimeridian(&[(179.0, 0.0, 1.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]);
+        let parts =
+            split_antimeridian(&[(179.0, 0.0, 1.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]);
         assert_eq!(parts.len(), 2, "{parts:?}");
         assert_eq!(parts[0], vec![(179.0, 0.0, 1.0), (180.0, 1.0, 2.0)]);
-        assert_eq!(parts[1], vec![(-180.0, 1.0, 2.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]);
+        assert_eq!(
+            parts[1],
+            vec![(-180.0, 1.0, 2.0), (-179.0, 2.0, 3.0), (-178.0, 2.0, 4.0)]
+        );
         // Westwards too, and back again: three parts.
         let parts = split_antimeridian(&[
             (-179.5, 0.0, 1.0),

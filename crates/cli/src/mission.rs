@@ -373,23 +373,30 @@ fn items(
     s: &MissionSettings,
 ) -> Vec<WplItem> {
     let mut items: Vec<WplItem> = Vec::with_capacity(2 * wps.len() + 4);
-    let mut push = |current: bool, frame: u8, command: u16, params: [f64; 4], at: (f64, f64, f64)| {
-        items.push(WplItem {
-            index: items.len(),
-            current,
-            frame,
-            command,
-            params,
-            lat: at.0,
-            lon: at.1,
-            alt: at.2,
-            autocontinue: true,
-        });
-    };
+    let mut push =
+        |current: bool, frame: u8, command: u16, params: [f64; 4], at: (f64, f64, f64)| {
+            items.push(WplItem {
+                index: items.len(),
+                current,
+                frame,
+                command,
+                params,
+                lat: at.0,
+                lon: at.1,
+                alt: at.2,
+                autocontinue: true,
+            });
+        };
     let none = (0.0, 0.0, 0.0);
     // p1 of DO_CHANGE_SPEED: 1 = ground speed; p3 = -1: throttle unchanged.
     let speed_item = |v: f64| [1.0, v, -1.0, 0.0];
-    push(true, wpl::FRAME_GLOBAL, wpl::NAV_WAYPOINT, [0.0; 4], (home.0, home.1, 0.0));
+    push(
+        true,
+        wpl::FRAME_GLOBAL,
+        wpl::NAV_WAYPOINT,
+        [0.0; 4],
+        (home.0, home.1, 0.0),
+    );
     push(
         false,
         wpl::FRAME_GLOBAL_RELATIVE_ALT,
@@ -397,7 +404,13 @@ fn items(
         [0.0; 4],
         (home.0, home.1, altitude),
     );
-    push(false, FRAME_MISSION, DO_CHANGE_SPEED, speed_item(cruise), none);
+    push(
+        false,
+        FRAME_MISSION,
+        DO_CHANGE_SPEED,
+        speed_item(cruise),
+        none,
+    );
     let geo = |w: &Waypoint| {
         let (lat, lon) = s.origin.to_geo(w.x, w.y);
         (lat, lon, altitude)
@@ -415,7 +428,13 @@ fn items(
         // A leg exists unless the two positions coincide.
         if let Some(l) = leg.next_if(|l| l.to_step == w.step) {
             if l.speed != current {
-                push(false, FRAME_MISSION, DO_CHANGE_SPEED, speed_item(l.speed), none);
+                push(
+                    false,
+                    FRAME_MISSION,
+                    DO_CHANGE_SPEED,
+                    speed_item(l.speed),
+                    none,
+                );
                 current = l.speed;
             }
         }
@@ -431,7 +450,13 @@ fn items(
         MissionEnd::Rtl => push(false, FRAME_MISSION, NAV_RTL, [0.0; 4], none),
         MissionEnd::Land => {
             let (lat, lon, _) = geo(wps.last().expect("non-empty"));
-            push(false, wpl::FRAME_GLOBAL_RELATIVE_ALT, NAV_LAND, [0.0; 4], (lat, lon, 0.0));
+            push(
+                false,
+                wpl::FRAME_GLOBAL_RELATIVE_ALT,
+                NAV_LAND,
+                [0.0; 4],
+                (lat, lon, 0.0),
+            );
         }
         MissionEnd::Loop => push(
             false,

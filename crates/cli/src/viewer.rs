@@ -93,11 +93,23 @@ mod tests {
     fn the_template_has_one_slot_and_fetches_nothing() {
         assert_eq!(TEMPLATE.matches(SLOT).count(), 1);
         for needle in [
-            "src=", "href=", "<link", "url(", "@import", "fetch(", "XMLHttpRequest", "http",
+            "src=",
+            "href=",
+            "<link",
+            "url(",
+            "@import",
+            "fetch(",
+            "XMLHttpRequest",
+            "http",
         ] {
             assert!(!TEMPLATE.contains(needle), "{needle}");
         }
-        for id in ["id=\"status\"", "id=\"slider\"", "id=\"play\"", "id=\"info\""] {
+        for id in [
+            "id=\"status\"",
+            "id=\"slider\"",
+            "id=\"play\"",
+            "id=\"info\"",
+        ] {
             assert!(TEMPLATE.contains(id), "{id}");
         }
     }

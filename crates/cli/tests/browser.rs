@@ -41,7 +41,10 @@ fn chromium() -> PathBuf {
 /// Headless Chromium on `page` with `fragment`, its own profile in `dir`; returns stdout.
 fn chromium_run(dir: &Path, page: &Path, fragment: &str, extra: &[&str]) -> String {
     let profile = TempDir::new_in(dir).unwrap();
-    let url = format!("file://{}{fragment}", page.canonicalize().unwrap().display());
+    let url = format!(
+        "file://{}{fragment}",
+        page.canonicalize().unwrap().display()
+    );
     let out = Process::new(chromium())
         .args([
             "--headless",
@@ -64,7 +67,10 @@ fn chromium_run(dir: &Path, page: &Path, fragment: &str, extra: &[&str]) -> Stri
 /// The text of the element `<tag id="id">` in a dumped DOM, entities undone.
 fn element_text(dom: &str, tag: &str, id: &str) -> String {
     let open = format!("<{tag} id=\"{id}\">");
-    let start = dom.find(&open).unwrap_or_else(|| panic!("no {open} in the page")) + open.len();
+    let start = dom
+        .find(&open)
+        .unwrap_or_else(|| panic!("no {open} in the page"))
+        + open.len();
     let end = start + dom[start..].find(&format!("</{tag}>")).unwrap();
     dom[start..end]
         .replace("&lt;", "<")
@@ -94,16 +100,29 @@ fn grid_210(dir: &Path) -> PathBuf {
     );
     for i in 0..15 {
         for j in 0..14 {
-            let _ = write!(t, "[[nodes]]\nid = \"n{i}_{j}\"\nx = {}\ny = {}\nperiod = 1800.0\n", i * 80, j * 80);
+            let _ = write!(
+                t,
+                "[[nodes]]\nid = \"n{i}_{j}\"\nx = {}\ny = {}\nperiod = 1800.0\n",
+                i * 80,
+                j * 80
+            );
         }
     }
     for i in 0..15 {
         for j in 0..14 {
             if i + 1 < 15 {
-                let _ = write!(t, "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{}_{j}\"\n", i + 1);
+                let _ = write!(
+                    t,
+                    "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{}_{j}\"\n",
+                    i + 1
+                );
             }
             if j + 1 < 14 {
-                let _ = write!(t, "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{i}_{}\"\n", j + 1);
+                let _ = write!(
+                    t,
+                    "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{i}_{}\"\n",
+                    j + 1
+                );
             }
         }
     }
@@ -116,7 +135,22 @@ fn grid_210(dir: &Path) -> PathBuf {
 fn page_of(dir: &Path, scenario: &Path) -> (PathBuf, PlanFile) {
     let plan = dir.join("plan.json");
     let (sc, pl) = (scenario.to_str().unwrap(), plan.to_str().unwrap());
-    omaco(dir, &["solve", sc, "--seed", "4", "--ants", "3", "--iterations", "4", "--quiet", "--out", pl]);
+    omaco(
+        dir,
+        &[
+            "solve",
+            sc,
+            "--seed",
+            "4",
+            "--ants",
+            "3",
+            "--iterations",
+            "4",
+            "--quiet",
+            "--out",
+            pl,
+        ],
+    );
     let page = dir.join("plan.html");
     let out = omaco(dir, &["view", pl, "--out", page.to_str().unwrap()]);
     assert!(out.contains("plan.html"), "{out}");
@@ -147,7 +181,10 @@ fn check_step(dir: &Path, page: &Path, file: &PlanFile, k: usize) -> String {
     let status: Value = serde_json::from_str(&element_text(&dom, "pre", "status"))
         .unwrap_or_else(|e| panic!("#status is not JSON ({e})"));
     assert_eq!(status["step"], k, "{status}");
-    assert_eq!(status["time_s"].as_f64().unwrap(), (k - 1) as f64 * file.step_seconds);
+    assert_eq!(
+        status["time_s"].as_f64().unwrap(),
+        (k - 1) as f64 * file.step_seconds
+    );
     let uavs = status["uavs"].as_array().unwrap();
     assert_eq!(uavs.len(), file.uavs.len());
     for (u, shown) in file.uavs.iter().zip(uavs) {
@@ -179,7 +216,10 @@ fn check_step(dir: &Path, page: &Path, file: &PlanFile, k: usize) -> String {
         .filter(|(i, m)| dom[i + m.len()..].starts_with(|c: char| c.is_ascii_digit()))
         .count();
     assert_eq!(drawn, file.metrics.per_node.len());
-    assert_eq!(dom.matches("fill=\"hsl(").count(), file.metrics.per_node.len());
+    assert_eq!(
+        dom.matches("fill=\"hsl(").count(),
+        file.metrics.per_node.len()
+    );
     dom
 }
 
@@ -199,16 +239,27 @@ fn the_viewer_plays_a_paper_plan_in_chromium() {
         check_step(d, &page, &file, k);
     }
     // A fragment past the end shows the last step.
-    let dom = chromium_run(d, &page, &format!("#step={}", file.horizon + 50), &["--dump-dom"]);
+    let dom = chromium_run(
+        d,
+        &page,
+        &format!("#step={}", file.horizon + 50),
+        &["--dump-dom"],
+    );
     let status: Value = serde_json::from_str(&element_text(&dom, "pre", "status")).unwrap();
     assert_eq!(status["step"], file.horizon);
     // A pinned node shows its visits, periods and entropy, as hovering does.
     let dom = chromium_run(d, &page, "#step=200&node=2", &["--dump-dom"]);
     let info = element_text(&dom, "div", "info");
     let stats = &file.metrics.per_node[2];
-    assert!(info.contains(&format!("node {}", file.nodes[2].label)), "{info}");
+    assert!(
+        info.contains(&format!("node {}", file.nodes[2].label)),
+        "{info}"
+    );
     assert!(info.contains(&format!("visits {}", stats.visits)), "{info}");
-    assert!(info.contains(&format!("entropy {:.3}", stats.entropy)), "{info}");
+    assert!(
+        info.contains(&format!("entropy {:.3}", stats.entropy)),
+        "{info}"
+    );
     if let Some(p) = stats.periods.first() {
         assert!(info.contains(&format!("periods (s) {p:.0}")), "{info}");
     }
@@ -222,15 +273,25 @@ fn the_viewer_draws_a_210_node_plan_and_a_screenshot() {
     assert_eq!(file.metrics.per_node.len(), 210);
     let dom = check_step(d, &page, &file, 250);
     // Labels of a big site are hidden until asked for.
-    assert!(dom.contains("id=\"tlabels\" style=\"display: none;\""), "labels shown on a 210-node map");
+    assert!(
+        dom.contains("id=\"tlabels\" style=\"display: none;\""),
+        "labels shown on a 210-node map"
+    );
     let shot = d.join("viewer.png");
     chromium_run(
         d,
         &page,
         "#step=250",
-        &["--window-size=1400,900", &format!("--screenshot={}", shot.display())],
+        &[
+            "--window-size=1400,900",
+            &format!("--screenshot={}", shot.display()),
+        ],
     );
     let png = fs::read(&shot).expect("a screenshot");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(png.len() > 20_000, "a near-empty screenshot: {} bytes", png.len());
+    assert!(
+        png.len() > 20_000,
+        "a near-empty screenshot: {} bytes",
+        png.len()
+    );
 }

@@ -864,6 +864,8 @@ fn plot_writes_the_three_figures() {
         "paths.svg",
         "periods.png",
         "periods.svg",
+        "timeline.png",
+        "timeline.svg",
     ];
     assert_eq!(listing(&d.join("figs")), names);
     for n in names {

@@ -93,10 +93,18 @@ fn grid_150(dir: &Path) -> PathBuf {
     for i in 0..15 {
         for j in 0..10 {
             if i + 1 < 15 {
-                let _ = write!(t, "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{}_{j}\"\n", i + 1);
+                let _ = write!(
+                    t,
+                    "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{}_{j}\"\n",
+                    i + 1
+                );
             }
             if j + 1 < 10 {
-                let _ = write!(t, "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{i}_{}\"\n", j + 1);
+                let _ = write!(
+                    t,
+                    "[[graph.edges]]\na = \"n{i}_{j}\"\nb = \"n{i}_{}\"\n",
+                    j + 1
+                );
             }
         }
     }
@@ -172,7 +180,11 @@ fn read_qgc_plan(v: &Value) -> Vec<Item> {
     assert_eq!(v["fileType"], "Plan");
     assert_eq!(v["version"], 1);
     assert!(v["groundStation"].is_string());
-    for (key, list) in [("geoFence", "circles"), ("geoFence", "polygons"), ("rallyPoints", "points")] {
+    for (key, list) in [
+        ("geoFence", "circles"),
+        ("geoFence", "polygons"),
+        ("rallyPoints", "points"),
+    ] {
         assert_eq!(v[key]["version"], 2, "{key}");
         assert!(v[key][list].is_array(), "{key}.{list}");
     }
@@ -298,7 +310,8 @@ fn fly(
     // Every arrival at a task node of the plan is a waypoint of the mission.
     let expected = (0..path.len())
         .filter(|&k0| {
-            (path[k0] as usize) < file.metrics.per_node.len() && (k0 == 0 || path[k0 - 1] != path[k0])
+            (path[k0] as usize) < file.metrics.per_node.len()
+                && (k0 == 0 || path[k0 - 1] != path[k0])
         })
         .count();
     assert_eq!(task_arrivals, expected, "UAV {m}");
@@ -312,36 +325,64 @@ fn missions_round_trip(dir: &Path, plan: &Path, file: &PlanFile) {
     let wpl = ok(
         dir,
         &[
-            "export", s(plan), "--format", "qgc-wpl", "--origin", "52.52,13.405", "--altitude",
-            "30", "--altitude-step", "5", "--out", "wpl",
+            "export",
+            s(plan),
+            "--format",
+            "qgc-wpl",
+            "--origin",
+            "52.52,13.405",
+            "--altitude",
+            "30",
+            "--altitude-step",
+            "5",
+            "--out",
+            "wpl",
         ],
     );
     let qgc = ok(
         dir,
         &[
-            "export", s(plan), "--format", "qgc-plan", "--origin", "52.52,13.405", "--altitude",
-            "30", "--altitude-step", "5", "--out", "qgc",
+            "export",
+            s(plan),
+            "--format",
+            "qgc-plan",
+            "--origin",
+            "52.52,13.405",
+            "--altitude",
+            "30",
+            "--altitude-step",
+            "5",
+            "--out",
+            "qgc",
         ],
     );
     let mut homes = Vec::new();
     for (m, u) in file.uavs.iter().enumerate() {
         let altitude = 30.0 + 5.0 * m as f64;
-        let text = fs::read_to_string(dir.join("wpl").join(format!("uav-{}.waypoints", u.id))).unwrap();
+        let text =
+            fs::read_to_string(dir.join("wpl").join(format!("uav-{}.waypoints", u.id))).unwrap();
         let a = read_wpl(&text);
         let (worst, home) = fly(&a, file, m, origin, altitude, 20);
         assert!(worst <= ARRIVAL_TOLERANCE_S, "UAV {}: {worst} s", u.id);
         homes.push(home);
-        let json: Value =
-            serde_json::from_str(&fs::read_to_string(dir.join("qgc").join(format!("uav-{}.plan", u.id))).unwrap())
-                .unwrap();
+        let json: Value = serde_json::from_str(
+            &fs::read_to_string(dir.join("qgc").join(format!("uav-{}.plan", u.id))).unwrap(),
+        )
+        .unwrap();
         let b = read_qgc_plan(&json);
         let (worst_b, _) = fly(&b, file, m, origin, altitude, 20);
         assert!(worst_b <= ARRIVAL_TOLERANCE_S, "UAV {}: {worst_b} s", u.id);
         // The two formats hold the same mission (WPL rounds positions to 1e-8 degrees).
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
-            assert_eq!((x.seq, x.frame, x.command, x.params), (y.seq, y.frame, y.command, y.params));
-            assert!((x.lat - y.lat).abs() < 1e-8 && (x.lon - y.lon).abs() < 1e-8, "{x:?} {y:?}");
+            assert_eq!(
+                (x.seq, x.frame, x.command, x.params),
+                (y.seq, y.frame, y.command, y.params)
+            );
+            assert!(
+                (x.lat - y.lat).abs() < 1e-8 && (x.lon - y.lon).abs() < 1e-8,
+                "{x:?} {y:?}"
+            );
             assert!((x.alt - y.alt).abs() < 1e-3 || x.seq == 0);
         }
         // The report names the UAV, its legs and its arrival error.
@@ -364,7 +405,19 @@ fn missions_round_trip(dir: &Path, plan: &Path, file: &PlanFile) {
 /// coordinates, task nodes as points with their period and label.
 fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str) -> usize {
     use geojson::{GeoJson, Value as G};
-    ok(dir, &["export", s(plan), "--format", "geojson", "--origin", origin_arg, "--out", "plan.geojson"]);
+    ok(
+        dir,
+        &[
+            "export",
+            s(plan),
+            "--format",
+            "geojson",
+            "--origin",
+            origin_arg,
+            "--out",
+            "plan.geojson",
+        ],
+    );
     let text = fs::read_to_string(dir.join("plan.geojson")).unwrap();
     let parsed: GeoJson = text.parse().expect("valid GeoJSON");
     let GeoJson::FeatureCollection(fc) = parsed else {
@@ -372,14 +425,21 @@ fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str
     };
     let origin: Vec<f64> = origin_arg.split(',').map(|x| x.parse().unwrap()).collect();
     let origin = (origin[0], origin[1]);
-    let tasks: Vec<_> = file.nodes.iter().filter(|n| n.kind == NodeKind::Task).collect();
+    let tasks: Vec<_> = file
+        .nodes
+        .iter()
+        .filter(|n| n.kind == NodeKind::Task)
+        .collect();
     assert_eq!(fc.features.len(), file.uavs.len() + tasks.len());
     let mut split = 0;
     for (m, f) in fc.features[..file.uavs.len()].iter().enumerate() {
         let props = f.properties.as_ref().unwrap();
         assert_eq!(props["kind"], "route");
         assert_eq!(props["uav"], file.uavs[m].id);
-        let geometry = f.geometry.as_ref().expect("a path of 400 steps has a geometry");
+        let geometry = f
+            .geometry
+            .as_ref()
+            .expect("a path of 400 steps has a geometry");
         let lines: Vec<Vec<Vec<f64>>> = match &geometry.value {
             G::LineString(l) => vec![l.clone()],
             G::MultiLineString(l) => {
@@ -395,7 +455,11 @@ fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str
             )
         } else {
             let nest = |v: &Value| -> Vec<Vec<Value>> {
-                v.as_array().unwrap().iter().map(|p| p.as_array().unwrap().clone()).collect()
+                v.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|p| p.as_array().unwrap().clone())
+                    .collect()
             };
             (nest(&props["steps"]), nest(&props["times_s"]))
         };
@@ -406,7 +470,10 @@ fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str
             assert_eq!(line.len(), st.len());
             assert_eq!(line.len(), ti.len());
             for w in line.windows(2) {
-                assert!((w[1][0] - w[0][0]).abs() <= 180.0, "a segment across the antimeridian");
+                assert!(
+                    (w[1][0] - w[0][0]).abs() <= 180.0,
+                    "a segment across the antimeridian"
+                );
             }
             for ((pos, k), t) in line.iter().zip(st).zip(ti) {
                 assert!((-180.0..=180.0).contains(&pos[0]) && pos[1].abs() <= 90.0);
@@ -416,7 +483,10 @@ fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str
                     // A vertex of the path: at the plan's node of that step.
                     let n = &file.nodes[path[k as usize - 1] as usize];
                     let (x, y) = local(origin, pos[1], pos[0]);
-                    assert!((x - n.x).abs() < 1e-4 && (y - n.y).abs() < 1e-4, "{pos:?} vs {n:?}");
+                    assert!(
+                        (x - n.x).abs() < 1e-4 && (y - n.y).abs() < 1e-4,
+                        "{pos:?} vs {n:?}"
+                    );
                 } else {
                     // Added where the line meets the antimeridian.
                     assert_eq!(pos[0].abs(), 180.0, "{pos:?}");
@@ -441,13 +511,27 @@ fn geojson_round_trip(dir: &Path, plan: &Path, file: &PlanFile, origin_arg: &str
 
 /// The CSV read back: units in the header, a kind column, unique node indices, lat/lon.
 fn csv_round_trip(dir: &Path, plan: &Path, file: &PlanFile) {
-    ok(dir, &["export", s(plan), "--format", "csv", "--origin", "52.52,13.405", "--out", "steps.csv"]);
+    ok(
+        dir,
+        &[
+            "export",
+            s(plan),
+            "--format",
+            "csv",
+            "--origin",
+            "52.52,13.405",
+            "--out",
+            "steps.csv",
+        ],
+    );
     let text = fs::read_to_string(dir.join("steps.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(
         header,
-        ["uav", "step", "time_s", "index", "kind", "label", "x_m", "y_m", "lat_deg", "lon_deg"]
+        [
+            "uav", "step", "time_s", "index", "kind", "label", "x_m", "y_m", "lat_deg", "lon_deg"
+        ]
     );
     let mut rows = 0;
     for (r, line) in lines.enumerate() {
@@ -459,9 +543,20 @@ fn csv_round_trip(dir: &Path, plan: &Path, file: &PlanFile) {
         let v = file.uavs[m].path[k0] as usize;
         let n = &file.nodes[v];
         assert_eq!(f[3].parse::<usize>().unwrap(), v);
-        assert_eq!(f[4], if n.kind == NodeKind::Task { "task" } else { "virtual" });
+        assert_eq!(
+            f[4],
+            if n.kind == NodeKind::Task {
+                "task"
+            } else {
+                "virtual"
+            }
+        );
         assert_eq!(f[5], n.label);
-        let (x, y) = local((52.52, 13.405), f[8].parse().unwrap(), f[9].parse().unwrap());
+        let (x, y) = local(
+            (52.52, 13.405),
+            f[8].parse().unwrap(),
+            f[9].parse().unwrap(),
+        );
         assert!((x - n.x).abs() < 0.01 && (y - n.y).abs() < 0.01, "{line}");
         rows += 1;
     }
@@ -516,10 +611,44 @@ fn mission_options_land_loop_and_layers() {
     let d = dir.path();
     let (plan, file) = solve(d, std::path::Path::new(COMPLETE));
     let origin = (47.0, 8.0);
-    ok(d, &["export", s(&plan), "--format", "qgc-wpl", "--origin", "47,8", "--end", "land", "--altitude", "20", "--altitude-step", "10", "--out", "land"]);
-    ok(d, &["export", s(&plan), "--format", "qgc-plan", "--origin", "47,8", "--end", "loop", "--out", "loop"]);
+    ok(
+        d,
+        &[
+            "export",
+            s(&plan),
+            "--format",
+            "qgc-wpl",
+            "--origin",
+            "47,8",
+            "--end",
+            "land",
+            "--altitude",
+            "20",
+            "--altitude-step",
+            "10",
+            "--out",
+            "land",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "export",
+            s(&plan),
+            "--format",
+            "qgc-plan",
+            "--origin",
+            "47,8",
+            "--end",
+            "loop",
+            "--out",
+            "loop",
+        ],
+    );
     for (m, u) in file.uavs.iter().enumerate() {
-        let a = read_wpl(&fs::read_to_string(d.join("land").join(format!("uav-{}.waypoints", u.id))).unwrap());
+        let a = read_wpl(
+            &fs::read_to_string(d.join("land").join(format!("uav-{}.waypoints", u.id))).unwrap(),
+        );
         let (worst, _) = fly(&a, &file, m, origin, 20.0 + 10.0 * m as f64, 21);
         assert!(worst <= ARRIVAL_TOLERANCE_S);
         // LAND at the last waypoint, on the ground.
@@ -536,7 +665,10 @@ fn mission_options_land_loop_and_layers() {
         let jump = b.last().unwrap();
         let target = jump.params[0] as usize;
         assert_eq!(b[target].command, 16);
-        assert!(b[2..target].iter().all(|it| it.command != 16), "the first route waypoint");
+        assert!(
+            b[2..target].iter().all(|it| it.command != 16),
+            "the first route waypoint"
+        );
         assert_eq!(jump.params[1], -1.0);
     }
 }
@@ -554,17 +686,121 @@ fn flags_a_format_does_not_use_and_out_of_bounds_values_are_refused() {
         ("geojson", "--end", "land"),
         ("csv", "--max-speed", "10"),
     ] {
-        bad(d, &["export", p, "--format", fmt, flag, value, "--out", "x"], &[flag, fmt, "not used"]);
+        bad(
+            d,
+            &["export", p, "--format", fmt, flag, value, "--out", "x"],
+            &[flag, fmt, "not used"],
+        );
     }
-    bad(d, &["export", p, "--format", "qgc-wpl", "--altitude", "1e6", "--out", "x"], &["--altitude", "500"]);
-    bad(d, &["export", p, "--format", "qgc-plan", "--altitude", "1", "--out", "x"], &["--altitude", "[2, 500]"]);
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--altitude",
+            "1e6",
+            "--out",
+            "x",
+        ],
+        &["--altitude", "500"],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-plan",
+            "--altitude",
+            "1",
+            "--out",
+            "x",
+        ],
+        &["--altitude", "[2, 500]"],
+    );
     // 100 UAV layers would not fit; here 3 UAVs at 200 m steps reach 430 m: accepted, 250 not.
-    ok(d, &["export", p, "--format", "qgc-wpl", "--altitude", "30", "--altitude-step", "200", "--out", "hi"]);
-    bad(d, &["export", p, "--format", "qgc-wpl", "--altitude", "30", "--altitude-step", "250", "--out", "x"], &["UAV 3", "530"]);
-    bad(d, &["export", p, "--format", "qgc-wpl", "--max-speed", "5", "--out", "x"], &["--max-speed 5", "m/s", "UAV 1"]);
-    bad(d, &["export", p, "--format", "qgc-wpl", "--min-speed", "9", "--out", "x"], &["--min-speed"]);
-    bad(d, &["export", p, "--format", "qgc-wpl", "--max-speed", "1000", "--out", "x"], &["--max-speed", "50"]);
-    bad(d, &["export", p, "--format", "qgc-wpl", "--end", "hover", "--out", "x"], &["--end"]);
+    ok(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--altitude",
+            "30",
+            "--altitude-step",
+            "200",
+            "--out",
+            "hi",
+        ],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--altitude",
+            "30",
+            "--altitude-step",
+            "250",
+            "--out",
+            "x",
+        ],
+        &["UAV 3", "530"],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--max-speed",
+            "5",
+            "--out",
+            "x",
+        ],
+        &["--max-speed 5", "m/s", "UAV 1"],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--min-speed",
+            "9",
+            "--out",
+            "x",
+        ],
+        &["--min-speed"],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            p,
+            "--format",
+            "qgc-wpl",
+            "--max-speed",
+            "1000",
+            "--out",
+            "x",
+        ],
+        &["--max-speed", "50"],
+    );
+    bad(
+        d,
+        &[
+            "export", p, "--format", "qgc-wpl", "--end", "hover", "--out", "x",
+        ],
+        &["--end"],
+    );
     assert!(!d.join("x").exists());
 }
 
@@ -580,15 +816,29 @@ fn csv_labels_that_look_alike_stay_apart() {
     v["nodes"][0]["label"] = Value::from(virtual_label.clone());
     let renamed = d.join("renamed.json");
     fs::write(&renamed, v.to_string()).unwrap();
-    ok(d, &["export", s(&renamed), "--format", "csv", "--out", "r.csv"]);
+    ok(
+        d,
+        &["export", s(&renamed), "--format", "csv", "--out", "r.csv"],
+    );
     let text = fs::read_to_string(d.join("r.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     let same: Vec<&Vec<&str>> = rows.iter().filter(|r| r[5] == virtual_label).collect();
-    let kinds: std::collections::BTreeSet<(&str, &str)> = same.iter().map(|r| (r[3], r[4])).collect();
+    let kinds: std::collections::BTreeSet<(&str, &str)> =
+        same.iter().map(|r| (r[3], r[4])).collect();
     assert!(kinds.contains(&("0", "task")), "{kinds:?}");
-    assert!(kinds.iter().any(|k| k.1 == "virtual" && k.0 != "0"), "{kinds:?}");
+    assert!(
+        kinds.iter().any(|k| k.1 == "virtual" && k.0 != "0"),
+        "{kinds:?}"
+    );
     // Without --origin there are no lat/lon columns.
-    assert_eq!(text.lines().next().unwrap(), "uav,step,time_s,index,kind,label,x_m,y_m");
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "uav,step,time_s,index,kind,label,x_m,y_m"
+    );
 }
 
 #[test]

@@ -11,6 +11,7 @@
 //! |---|---|
 //! | [`graph`] | 3, 9: the discretised graph |
 //! | [`paths`] | 4, 6, 10: node against step, one line per UAV |
+//! | [`timeline`] | extra: steps against UAVs, every task-node visit marked |
 //! | [`periods`] | 5, 7, 11: actual periods against expected periods |
 //! | [`convergence`] | 8: best J per iteration |
 //! | [`scatter`], [`lines`] | extra: point clouds, sensitivity sweeps |
@@ -74,9 +75,10 @@ pub fn graph(instance: &Instance, title: &str, stem: &Path) -> Result<Written, F
     write(&GraphFigure { instance, title }, stem)
 }
 
-/// The paths of a plan (paper Fig. 4 / 6 / 10): step k on x, task node on y (tick labels
-/// are the node labels), one line per UAV. A UAV on a virtual node is drawn between the
-/// two task nodes of its edge, in proportion to the segments flown.
+/// The paths of a plan (paper Fig. 4 / 6 / 10): step k on x, task node on y (one row per
+/// task node, tick labels the node labels, thinned to fit), one line per UAV through its
+/// visits (dots). Virtual nodes have no rows: between two visits the line runs straight,
+/// i.e. along the edge at constant speed.
 pub fn paths(
     instance: &Instance,
     plan: &Plan,
@@ -85,6 +87,25 @@ pub fn paths(
 ) -> Result<Written, FigureError> {
     write(
         &PathsFigure {
+            instance,
+            plan,
+            title,
+        },
+        stem,
+    )
+}
+
+/// The routes over time: step k on x, one row per UAV, a tick at every arrival at a task
+/// node, red where the node had waited longer than its period T_i, the node's label above
+/// the tick where it fits beside the labels already drawn.
+pub fn timeline(
+    instance: &Instance,
+    plan: &Plan,
+    title: &str,
+    stem: &Path,
+) -> Result<Written, FigureError> {
+    write(
+        &TimelineFigure {
             instance,
             plan,
             title,
@@ -906,18 +927,33 @@ impl Figure for GraphFigure<'_> {
                 .filter_map(|v| at(v as u32))
                 .map(|p| Circle::new(p, 2, VIRTUAL_GREEN.filled())),
         )?;
+        // Smaller discs on big sites, so that neighbours stay apart.
+        let radius = if task_count > 60 { 4 } else { 7 };
         chart.draw_series(
             (0..task_count)
                 .filter_map(|v| at(v as u32))
-                .map(|p| Circle::new(p, 7, TASK_RED.filled())),
+                .map(|p| Circle::new(p, radius, TASK_RED.filled())),
         )?;
-        let label_style = font(NODE_LABEL_SIZE);
+        let label_style = font(if task_count > 60 {
+            NODE_LABEL_SIZE * 0.75
+        } else {
+            NODE_LABEL_SIZE
+        });
+        // Labels only where they fit: a label that would overlap one already drawn is
+        // left out (on a big map most are; the viewer shows every label on demand).
+        let mut placed: Vec<[i32; 4]> = Vec::new();
         for v in 0..task_count {
             let Some(p) = at(v as u32) else { continue };
             let label = node_label(inst, v);
             let (w, h) = area.estimate_text_size(&label, &label_style)?;
             let (w, h) = (w as i32, h as i32);
-            let (dx, dy) = (8, -8 - h - 4);
+            let (dx, dy) = (radius + 1, -radius - 1 - h - 4);
+            let (px, py) = chart.backend_coord(&p);
+            let rect = [px + dx - 2, py + dy - 2, px + dx + w + 3, py + dy + h + 5];
+            if !fits(&placed, rect) {
+                continue;
+            }
+            placed.push(rect);
             chart.draw_series(std::iter::once(
                 EmptyElement::at(p)
                     + Rectangle::new(
@@ -929,6 +965,13 @@ impl Figure for GraphFigure<'_> {
         }
         Ok(())
     }
+}
+
+/// Whether the pixel rectangle `r` ([x0, y0, x1, y1]) overlaps none of `placed`.
+fn fits(placed: &[[i32; 4]], r: [i32; 4]) -> bool {
+    placed
+        .iter()
+        .all(|q| r[2] <= q[0] || q[2] <= r[0] || r[3] <= q[1] || q[3] <= r[1])
 }
 
 fn chart_builder<'a, 'b, DB: DrawingBackend>(
@@ -951,68 +994,16 @@ struct PathsFigure<'a> {
     title: &'a str,
 }
 
-/// The y level of every generalised node in the paths figure: task node i at i + 1, a
-/// virtual node between the two task ends of its degree-2 chain, in proportion to the
-/// hops from either end; NaN where no level is found (a chain that does not end at task
-/// nodes). Each virtual node is walked once: O(|V'|).
-fn path_levels(inst: &Instance) -> Vec<f64> {
-    let total = inst.node_count();
-    let adj = &inst.adjacency;
-    let task_count = inst.task_count.min(total);
-    let mut level = vec![f64::NAN; total];
-    for (i, l) in level.iter_mut().enumerate().take(task_count) {
-        *l = i as f64 + 1.0;
-    }
-    let mut done = vec![false; total];
-    let (mut left, mut right) = (Vec::new(), Vec::new());
-    // Walks from `prev` into `cur` along degree-2 virtual nodes, collecting them, to the
-    // task end (None at a branch, a dead end, a cycle or an unknown node).
-    let walk = |prev: u32, cur: u32, chain: &mut Vec<u32>, done: &mut [bool]| -> Option<u32> {
-        chain.clear();
-        let (mut prev, mut cur) = (prev, cur);
-        loop {
-            let c = cur as usize;
-            if c < task_count {
-                return Some(cur);
-            }
-            if c >= total || c >= adj.node_count() || done[c] {
-                return None;
-            }
-            done[c] = true;
-            chain.push(cur);
-            let nb = adj.neighbours(cur);
-            if nb.len() != 2 {
-                return None;
-            }
-            let next = if nb[0] == prev { nb[1] } else { nb[0] };
-            prev = cur;
-            cur = next;
-        }
-    };
-    for v in task_count..total.min(adj.node_count()) {
-        if done[v] {
-            continue;
-        }
-        done[v] = true;
-        let nb = adj.neighbours(v as u32);
-        if nb.len() != 2 {
-            continue;
-        }
-        let a = walk(v as u32, nb[0], &mut left, &mut done);
-        let b = walk(v as u32, nb[1], &mut right, &mut done);
-        let (Some(a), Some(b)) = (a, b) else { continue };
-        let (ya, yb) = (a as f64 + 1.0, b as f64 + 1.0);
-        let hops = (left.len() + right.len() + 2) as f64;
-        let mut put = |u: u32, t: usize| level[u as usize] = ya + (yb - ya) * t as f64 / hops;
-        for (j, &u) in left.iter().rev().enumerate() {
-            put(u, j + 1);
-        }
-        put(v as u32, left.len() + 1);
-        for (j, &u) in right.iter().enumerate() {
-            put(u, left.len() + 2 + j);
-        }
-    }
-    level
+/// The points of one UAV in the paths figure: (step k, row i + 1) at every step on task
+/// node i. A virtual node has no row of its own (it is no task node): between two visits
+/// the line runs straight from one row to the next, which is the UAV's position along
+/// the edge at constant speed.
+fn visit_points(path: &[u32], task_count: usize) -> Vec<(f64, f64)> {
+    path.iter()
+        .enumerate()
+        .filter(|&(_, &v)| (v as usize) < task_count)
+        .map(|(k0, &v)| ((k0 + 1) as f64, v as f64 + 1.0))
+        .collect()
 }
 
 impl Figure for PathsFigure<'_> {
@@ -1059,25 +1050,152 @@ impl Figure for PathsFigure<'_> {
             .y_label_formatter(&fmt)
             .draw()?;
 
-        let levels = path_levels(inst);
-        let level = |v: u32| levels.get(v as usize).copied().unwrap_or(f64::NAN);
         // Thinner lines when there are many steps, so crossings stay readable.
         let width = if steps > 2000 { 1 } else { 2 };
         for (m, path) in self.plan.paths.iter().enumerate() {
             let c = colour(m);
-            let points = path
-                .iter()
-                .enumerate()
-                .map(|(k0, &v)| ((k0 + 1) as f64, level(v)));
-            for run in finite_runs(points) {
-                chart.draw_series(LineSeries::new(run, c.stroke_width(width)))?;
+            let points = visit_points(path, n);
+            chart.draw_series(LineSeries::new(
+                points.iter().copied(),
+                c.mix(0.55).stroke_width(width),
+            ))?;
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+        }
+        Ok(())
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The timeline.
+
+/// One arrival at a task node: UAV, step k (1-based), node, and whether the node had
+/// waited longer than its period (since its last occupied step, or since k = 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Arrival {
+    uav: usize,
+    step: usize,
+    node: usize,
+    late: bool,
+}
+
+fn arrivals(inst: &Instance, plan: &Plan) -> Vec<Arrival> {
+    let n = inst.task_count;
+    let steps = plan.paths.iter().map(Vec::len).max().unwrap_or(0);
+    let mut last = vec![1usize; n];
+    let mut out = Vec::new();
+    for k in 1..=steps {
+        for (m, path) in plan.paths.iter().enumerate() {
+            let Some(&v) = path.get(k - 1) else { continue };
+            let i = v as usize;
+            if i >= n {
+                continue;
             }
-            chart.draw_series(
-                path.iter()
-                    .enumerate()
-                    .filter(|&(_, &v)| inst.is_task(v) && (v as usize) < n)
-                    .map(|(k0, &v)| Circle::new(((k0 + 1) as f64, level(v)), 3, c.filled())),
-            )?;
+            if k == 1 || path[k - 2] != v {
+                let period = inst.periods.get(i).copied().unwrap_or(f64::INFINITY);
+                let waited = (k - last[i]) as f64 * inst.step_seconds;
+                out.push(Arrival {
+                    uav: m,
+                    step: k,
+                    node: i,
+                    late: waited > period * (1.0 + 1e-12),
+                });
+            }
+        }
+        for path in &plan.paths {
+            if let Some(&v) = path.get(k - 1)
+                && (v as usize) < n
+            {
+                last[v as usize] = k;
+            }
+        }
+    }
+    out
+}
+
+struct TimelineFigure<'a> {
+    instance: &'a Instance,
+    plan: &'a Plan,
+    title: &'a str,
+}
+
+impl Figure for TimelineFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let inst = self.instance;
+        let uavs = self.plan.paths.len();
+        let legend = [
+            (
+                "visit of a task node (label where it fits)".to_string(),
+                Mark::Bar(EDGE_BLUE),
+            ),
+            ("visit after more than T_i".to_string(), Mark::Bar(OVER_RED)),
+        ];
+        let area = frame(root, self.title, &legend)?;
+        let steps = self.plan.paths.iter().map(Vec::len).max().unwrap_or(0);
+        let x_pad = (steps as f64 * 0.01).max(0.5);
+        let x_range = (1.0 - x_pad)..(steps.max(1) as f64 + x_pad);
+        let y_range = 0.4..(uavs.max(1) as f64 + 0.6);
+        let labels: Vec<String> = (0..uavs).map(|m| format!("UAV {}", m + 1)).collect();
+        let ticks = index_ticks(uavs, 40);
+        let tick_count = ticks.len().max(1);
+        let mut chart = chart_builder(&area)
+            .build_cartesian_2d(x_range, IndexAxis::new(y_range, ticks, uavs))?;
+        let fmt = |v: &f64| index_label(&labels, *v);
+        chart
+            .configure_mesh()
+            .x_desc("step k")
+            .y_desc("UAV")
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(DESC_SIZE))
+            .bold_line_style(GRID_BOLD)
+            .light_line_style(GRID_LIGHT)
+            .max_light_lines(1)
+            .x_labels(steps.clamp(1, 10))
+            .y_labels(tick_count)
+            .x_label_formatter(&number)
+            .y_label_formatter(&fmt)
+            .disable_y_mesh()
+            .draw()?;
+        // Row lines, ticks, and labels where they fit.
+        let half = 0.28;
+        for m in 0..uavs {
+            let y = m as f64 + 1.0;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(1.0, y), (steps.max(1) as f64, y)],
+                GRID_BOLD.stroke_width(1),
+            )))?;
+        }
+        let label_size = if uavs > 6 {
+            TICK_SIZE * 0.6
+        } else {
+            TICK_SIZE * 0.75
+        };
+        let label_style = font(label_size).pos(Pos::new(HPos::Center, VPos::Bottom));
+        let mut placed: Vec<[i32; 4]> = Vec::new();
+        let all = arrivals(inst, self.plan);
+        for a in &all {
+            let y = a.uav as f64 + 1.0;
+            let c = if a.late { OVER_RED } else { colour(a.uav) };
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(a.step as f64, y - half), (a.step as f64, y + half)],
+                c.stroke_width(2),
+            )))?;
+        }
+        for a in &all {
+            let y = a.uav as f64 + 1.0 + half;
+            let label = node_label(inst, a.node);
+            let (w, h) = area.estimate_text_size(&label, &label_style)?;
+            let (px, py) = chart.backend_coord(&(a.step as f64, y));
+            let (w, h) = (w as i32, h as i32);
+            let rect = [px - w / 2 - 1, py - h - 3, px + w / 2 + 1, py];
+            if !fits(&placed, rect) {
+                continue;
+            }
+            placed.push(rect);
+            chart.draw_series(std::iter::once(Text::new(
+                label,
+                (a.step as f64, y),
+                label_style.clone(),
+            )))?;
         }
         Ok(())
     }
@@ -1369,25 +1487,38 @@ mod tests {
     }
 
     #[test]
-    fn levels_interpolate_along_edges() {
+    fn paths_go_through_task_node_rows_only() {
+        // Task nodes 0..3; 3.. virtual.
+        let pts = visit_points(&[0, 3, 4, 1, 1, 5, 2], 3);
+        assert_eq!(pts, vec![(1.0, 1.0), (4.0, 2.0), (5.0, 2.0), (7.0, 3.0)]);
+        assert!(visit_points(&[3, 4], 3).is_empty());
+    }
+
+    #[test]
+    fn labels_are_left_out_where_they_overlap() {
+        let placed = vec![[0, 0, 10, 10]];
+        assert!(!fits(&placed, [5, 5, 15, 15]));
+        assert!(fits(&placed, [10, 0, 20, 10]), "touching is no overlap");
+        assert!(fits(&placed, [0, 11, 10, 20]));
+    }
+
+    #[test]
+    fn timeline_arrivals_mark_late_visits() {
         let inst = tiny();
-        let levels = path_levels(&inst);
-        assert_eq!(&levels[..3], &[1.0, 2.0, 3.0]);
-        for (v, l) in levels.iter().enumerate().skip(3) {
-            assert!(l.is_finite(), "virtual node {v} has no level");
-            assert!((1.0..=3.0).contains(l));
-        }
-        assert_eq!(inst.node_count(), 12);
-        // Edge 1 - 2: its one virtual node is halfway.
-        assert_eq!(levels[3], 1.5);
-        // Edge 2 - 3 from node 2 towards node 3, a fifth of the way per segment.
-        for (j, v) in (4..=7).enumerate() {
-            assert!((levels[v] - (2.0 + 0.2 * (j + 1) as f64)).abs() < 1e-12);
-        }
-        // Edge 1 - 3 from node 1 towards node 3.
-        for (j, v) in (8..=11).enumerate() {
-            assert!((levels[v] - (1.0 + 0.4 * (j + 1) as f64)).abs() < 1e-12);
-        }
+        // Node 0 (T = 60 s, c = 5 s): start, then back at step 14 (65 s later): late.
+        let mut a = vec![0u32; 1];
+        a.extend([3, 1]); // steps 2, 3: via virtual 3 to node 1
+        a.extend(std::iter::repeat_n(1, 10)); // stays on node 1 to step 13
+        a.push(0); // step 14 (the figure does not check moves)
+        let plan = Plan::new(vec![a, vec![2; 14]]);
+        let arr = arrivals(&inst, &plan);
+        let at = |uav, step| arr.iter().find(|x| x.uav == uav && x.step == step).copied();
+        assert_eq!(at(0, 1).map(|x| (x.node, x.late)), Some((0, false)));
+        assert_eq!(at(0, 3).map(|x| (x.node, x.late)), Some((1, false)));
+        assert_eq!(at(0, 14).map(|x| (x.node, x.late)), Some((0, true)));
+        // A stay is one arrival; UAV 2 sits on node 2 all along.
+        assert_eq!(arr.iter().filter(|x| x.uav == 0).count(), 3);
+        assert_eq!(arr.iter().filter(|x| x.uav == 1).count(), 1);
     }
 
     #[test]
@@ -1409,6 +1540,10 @@ mod tests {
         check(
             &periods(&inst, &eval, "Tiny periods", &out.join("periods")).unwrap(),
             "Tiny periods",
+        );
+        check(
+            &timeline(&inst, &plan, "Tiny timeline", &out.join("timeline")).unwrap(),
+            "Tiny timeline",
         );
         let series = vec![
             (
@@ -1448,6 +1583,10 @@ mod tests {
         check(
             &paths(&inst, &empty, "No plan", &out.join("p0")).unwrap(),
             "No plan",
+        );
+        check(
+            &timeline(&inst, &empty, "No timeline", &out.join("t0")).unwrap(),
+            "No timeline",
         );
         let short = Plan::new(vec![vec![0], vec![]]);
         check(
