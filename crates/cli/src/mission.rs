@@ -426,17 +426,17 @@ fn items(
     let mut leg = legs.iter().peekable();
     for (i, w) in wps.iter().enumerate().skip(1) {
         // A leg exists unless the two positions coincide.
-        if let Some(l) = leg.next_if(|l| l.to_step == w.step) {
-            if l.speed != current {
-                push(
-                    false,
-                    FRAME_MISSION,
-                    DO_CHANGE_SPEED,
-                    speed_item(l.speed),
-                    none,
-                );
-                current = l.speed;
-            }
+        if let Some(l) = leg.next_if(|l| l.to_step == w.step)
+            && l.speed != current
+        {
+            push(
+                false,
+                FRAME_MISSION,
+                DO_CHANGE_SPEED,
+                speed_item(l.speed),
+                none,
+            );
+            current = l.speed;
         }
         push(
             false,
