@@ -847,3 +847,49 @@ fn the_guide_states_the_arrival_tolerance() {
     let stated = format!("within {ARRIVAL_TOLERANCE_S} s");
     assert!(doc.contains(&stated), "docs/cli.md must say {stated:?}");
 }
+
+#[test]
+fn a_stay_on_a_task_node_is_a_hold() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let (plan, file) = solve(d, std::path::Path::new(COMPLETE));
+    // UAV 1 waits two more steps at its second task-node arrival (the path keeps its length).
+    let tasks = file.metrics.per_node.len();
+    let path = &file.uavs[0].path;
+    let k = (1..path.len())
+        .filter(|&k0| (path[k0] as usize) < tasks && path[k0 - 1] != path[k0])
+        .nth(1)
+        .unwrap();
+    let mut stayed: Vec<u32> = path[..=k].to_vec();
+    stayed.extend([path[k], path[k]]);
+    stayed.extend(&path[k + 1..]);
+    stayed.truncate(path.len());
+    let mut v: Value = serde_json::from_str(&fs::read_to_string(&plan).unwrap()).unwrap();
+    v["uavs"][0]["path"] = serde_json::json!(stayed);
+    let edited = d.join("stay.json");
+    fs::write(&edited, v.to_string()).unwrap();
+    let mut file = file;
+    file.uavs[0].path = stayed;
+    ok(
+        d,
+        &[
+            "export",
+            s(&edited),
+            "--format",
+            "qgc-wpl",
+            "--origin",
+            "47,8",
+            "--out",
+            "m",
+        ],
+    );
+    let items = read_wpl(&fs::read_to_string(d.join("m/uav-1.waypoints")).unwrap());
+    let (worst, _) = fly(&items, &file, 0, (47.0, 8.0), 30.0, 20);
+    assert!(worst <= ARRIVAL_TOLERANCE_S, "{worst}");
+    let holds: Vec<f64> = items
+        .iter()
+        .filter(|it| it.command == 16)
+        .map(|it| it.params[0])
+        .collect();
+    assert!(holds.contains(&(2.0 * file.step_seconds)), "{holds:?}");
+}
