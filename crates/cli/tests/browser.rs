@@ -181,6 +181,12 @@ fn check_step(dir: &Path, page: &Path, file: &PlanFile, k: usize) -> String {
     let status: Value = serde_json::from_str(&element_text(&dom, "pre", "status"))
         .unwrap_or_else(|e| panic!("#status is not JSON ({e})"));
     assert_eq!(status["step"], k, "{status}");
+    check_status(&status, &dom, file, k);
+    dom
+}
+
+/// The state a page shows at step k against the plan file.
+fn check_status(status: &Value, dom: &str, file: &PlanFile, k: usize) {
     assert_eq!(
         status["time_s"].as_f64().unwrap(),
         (k - 1) as f64 * file.step_seconds
@@ -220,7 +226,6 @@ fn check_step(dir: &Path, page: &Path, file: &PlanFile, k: usize) -> String {
         dom.matches("fill=\"hsl(").count(),
         file.metrics.per_node.len()
     );
-    dom
 }
 
 #[test]
@@ -247,6 +252,20 @@ fn the_viewer_plays_a_paper_plan_in_chromium() {
     );
     let status: Value = serde_json::from_str(&element_text(&dom, "pre", "status")).unwrap();
     assert_eq!(status["step"], file.horizon);
+    // Playing: the page's own timer moves the step on (Chromium runs 5 s of virtual
+    // time, 10 steps a second), and what it shows is still the plan at that step.
+    let dom = chromium_run(d, &page, "#step=100&play", &["--dump-dom"]);
+    let status: Value = serde_json::from_str(&element_text(&dom, "pre", "status")).unwrap();
+    let shown = status["step"].as_u64().unwrap() as usize;
+    assert!(
+        shown > 100 + 10 && shown <= file.horizon,
+        "played to step {shown}"
+    );
+    check_status(&status, &dom, &file, shown);
+    assert!(
+        dom.contains(">Pause</button>"),
+        "the button offers to pause while playing"
+    );
     // A pinned node shows its visits, periods and entropy, as hovering does.
     let dom = chromium_run(d, &page, "#step=200&node=2", &["--dump-dom"]);
     let info = element_text(&dom, "div", "info");
