@@ -314,3 +314,39 @@ fn the_viewer_draws_a_210_node_plan_and_a_screenshot() {
         png.len()
     );
 }
+
+#[test]
+fn view_refuses_bad_input_with_exit_2() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let run = |args: &[&str]| {
+        let out = Command::cargo_bin("omaco")
+            .unwrap()
+            .current_dir(d)
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.code(),
+            String::from_utf8(out.stderr)
+                .unwrap()
+                .trim_end()
+                .to_string(),
+        )
+    };
+    let (code, err) = run(&["view", "missing.json", "--out", "p.html"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.starts_with("omaco: error: ") && err.contains("missing.json"),
+        "{err}"
+    );
+    fs::create_dir(d.join("adir")).unwrap();
+    fs::write(d.join("plan.json"), "{}").unwrap();
+    let (code, err) = run(&["view", "plan.json", "--out", "adir"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("is a directory"), "{err}");
+    let (code, err) = run(&["view", "plan.json", "--out", "p.html"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("plan.json"), "{err}");
+    assert!(!d.join("p.html").exists());
+}
