@@ -393,6 +393,83 @@ mod tests {
         assert_eq!(split_antimeridian(&line), vec![line]);
     }
 
+    /// Task nodes 0 (0,0) and 1 (80,0), virtual node 2 between them; paths as given.
+    fn tiny_file(paths: Vec<Vec<u32>>) -> PlanFile {
+        use omaco_model::planfile::{Metrics, NodeEntry, PlannerInfo, UavEntry};
+        let node = |index: usize, kind: NodeKind, x: f64| NodeEntry {
+            index,
+            label: if kind == NodeKind::Task {
+                format!("t{index}")
+            } else {
+                "v0".into()
+            },
+            kind,
+            x,
+            y: 0.0,
+            period: (kind == NodeKind::Task).then_some(100.0),
+        };
+        PlanFile {
+            format: omaco_model::planfile::FORMAT.into(),
+            scenario: "tiny".into(),
+            planner: PlannerInfo {
+                name: "test".into(),
+                seed: 1,
+                params: Default::default(),
+            },
+            step_seconds: 5.0,
+            horizon: paths.iter().map(Vec::len).max().unwrap_or(0),
+            weight: 0.6,
+            reading: None,
+            nodes: vec![
+                node(0, NodeKind::Task, 0.0),
+                node(1, NodeKind::Task, 80.0),
+                node(2, NodeKind::Virtual, 40.0),
+            ],
+            edges: vec![[0, 2], [2, 1]],
+            uavs: paths
+                .into_iter()
+                .enumerate()
+                .map(|(m, path)| UavEntry {
+                    id: m + 1,
+                    start: path.first().copied().unwrap_or(0),
+                    path,
+                })
+                .collect(),
+            metrics: Metrics {
+                j1: 0.0,
+                j2: None,
+                j: None,
+                min_entropy: 0.0,
+                per_node: Vec::new(),
+                violations: Vec::new(),
+                swaps: 0,
+                forced_moves: 0,
+                idleness: None,
+                privacy: None,
+            },
+        }
+    }
+
+    #[test]
+    fn geojson_has_no_empty_geometries() {
+        let file = tiny_file(vec![vec![0, 2, 1], vec![1], vec![]]);
+        let g = geojson(&file, Origin::default());
+        let f = g["features"].as_array().unwrap();
+        // Three routes, then the two task nodes.
+        assert_eq!(f.len(), 5);
+        assert_eq!(f[0]["geometry"]["type"], "LineString");
+        assert_eq!(f[0]["properties"]["steps"], json!([1, 3]));
+        assert_eq!(f[0]["properties"]["times_s"], json!([0.0, 10.0]));
+        assert_eq!(f[1]["geometry"]["type"], "Point");
+        assert_eq!(f[1]["properties"]["steps"], json!([1]));
+        assert!(f[2]["geometry"].is_null());
+        for t in &f[3..] {
+            assert_eq!(t["properties"]["kind"], "task");
+            assert_eq!(t["properties"]["period_s"], 100.0);
+        }
+        assert_eq!(f[4]["properties"]["label"], "t1");
+    }
+
     #[test]
     fn csv_quotes() {
         assert_eq!(csv_field("a"), "a");
