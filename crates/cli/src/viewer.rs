@@ -69,22 +69,6 @@ pub fn page(file: &PlanFile) -> String {
     TEMPLATE.replacen(SLOT, &data, 1)
 }
 
-/// The waiting time of every task node at step `k` (1-based), seconds, as the page shows
-/// it (see the module documentation). Nodes `0..task_count` are task nodes.
-pub fn waiting_at(file: &PlanFile, task_count: usize, k: usize) -> Vec<f64> {
-    let mut last = vec![1usize; task_count];
-    for u in &file.uavs {
-        for (k0, &v) in u.path.iter().enumerate().take(k) {
-            if (v as usize) < task_count {
-                last[v as usize] = last[v as usize].max(k0 + 1);
-            }
-        }
-    }
-    last.iter()
-        .map(|&j| (k - j) as f64 * file.step_seconds)
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
