@@ -195,6 +195,11 @@ impl Evaluator {
         Costs::combine(j1, min_h, instance.cost.weight)
     }
 
+    /// H_i of every task node of the plan last finished (0 for fewer than two periods).
+    pub fn entropies(&self) -> &[f64] {
+        &self.entropy
+    }
+
     fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
         let last = if self.last[i] == NEVER {
             0

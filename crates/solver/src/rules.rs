@@ -322,6 +322,11 @@ impl Builder {
         self.stats
     }
 
+    /// H_i of every task node in the last construction.
+    pub fn entropies(&self) -> &[f64] {
+        self.evaluator.entropies()
+    }
+
     /// The decisions of the last construction, in order.
     pub fn log(&self) -> &[Logged] {
         &self.log

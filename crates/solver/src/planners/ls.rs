@@ -395,6 +395,19 @@ struct Found {
     paths: Vec<u32>,
     costs: Costs,
     stats: BuildStats,
+    soft: f64,
+}
+
+/// A smooth companion of the minimum entropy, Σ_i exp(-4 H_i): J moves in steps (one more
+/// distinct period at the worst node), so among plans the ranking cannot tell apart the
+/// search prefers those whose low-entropy nodes are fewer and higher.
+fn soft_min(entropies: &[f64]) -> f64 {
+    entropies.iter().map(|h| (-4.0 * h).exp()).sum()
+}
+
+/// The ranking of plans ([`crate::better`]), ties broken by [`soft_min`].
+fn ahead(a: (&Costs, &BuildStats, f64), b: (&Costs, &BuildStats, f64)) -> bool {
+    crate::better(a.0, a.1, b.0, b.1) || (!crate::better(b.0, b.1, a.0, a.1) && a.2 < b.2)
 }
 
 struct Slot<'a> {
@@ -472,7 +485,7 @@ impl Planner for OmacoLs {
         let offer = |best: &mut Option<Found>, f: Found| {
             if best
                 .as_ref()
-                .is_none_or(|b| crate::better(&f.costs, &f.stats, &b.costs, &b.stats))
+                .is_none_or(|b| ahead((&f.costs, &f.stats, f.soft), (&b.costs, &b.stats, b.soft)))
             {
                 *best = Some(f);
             }
@@ -492,6 +505,7 @@ impl Planner for OmacoLs {
                 paths: scratch.flat_paths().to_vec(),
                 costs,
                 stats: scratch.stats(),
+                soft: soft_min(scratch.entropies()),
             })
         };
         // 1. Seeds: the cheap planners, then a short colony run (a tenth of the effort).
@@ -574,25 +588,31 @@ impl Planner for OmacoLs {
                     ),
                 };
             });
-            let mut pick: Option<usize> = None;
+            let mut pick: Option<(usize, f64)> = None;
             for (z, s) in slots.iter().enumerate() {
                 history.constructions += 1;
                 history.forced_total += s.builder.stats().forced;
                 let stats = s.builder.stats();
-                let beats = |c: &Costs, st: &BuildStats| crate::better(&s.costs, &stats, c, st);
-                let over_pick =
-                    pick.is_none_or(|p| beats(&slots[p].costs, &slots[p].builder.stats()));
-                if over_pick && best.as_ref().is_none_or(|b| beats(&b.costs, &b.stats)) {
-                    pick = Some(z);
+                let me = (&s.costs, &stats, soft_min(s.builder.entropies()));
+                let over_pick = pick.is_none_or(|(p, soft)| {
+                    ahead(me, (&slots[p].costs, &slots[p].builder.stats(), soft))
+                });
+                if over_pick
+                    && best
+                        .as_ref()
+                        .is_none_or(|b| ahead(me, (&b.costs, &b.stats, b.soft)))
+                {
+                    pick = Some((z, me.2));
                 }
             }
-            if let Some(p) = pick {
+            if let Some((p, soft)) = pick {
                 let s = &slots[p];
                 best = Some(Found {
                     log: s.builder.log().to_vec(),
                     paths: s.builder.flat_paths().to_vec(),
                     costs: s.costs,
                     stats: s.builder.stats(),
+                    soft,
                 });
             }
             let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.costs.j);
