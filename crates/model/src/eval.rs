@@ -73,16 +73,34 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// The task node with the largest normalised overdue (then the lowest entropy).
+    /// The worst task node: a never-visited one before any visited one (the longest
+    /// normalised open interval among those, i.e. the shortest T_i), then the largest
+    /// normalised overdue, then the lowest entropy.
     pub fn worst_node(&self, instance: &Instance) -> usize {
         let mut best = 0;
-        let key = |s: &NodeStats| (s.overdue / instance.periods[s.index], -s.entropy);
+        let key = |s: &NodeStats| {
+            let t = instance.periods[s.index];
+            if s.visits == 0 {
+                (1u8, s.tail / t, 0.0)
+            } else {
+                (0u8, s.overdue / t, -s.entropy)
+            }
+        };
         for (i, s) in self.per_node.iter().enumerate() {
             if key(s) > key(&self.per_node[best]) {
                 best = i;
             }
         }
         best
+    }
+
+    /// Task nodes never visited (constraint (3)), in index order.
+    pub fn unvisited(&self) -> Vec<usize> {
+        self.per_node
+            .iter()
+            .filter(|s| s.visits == 0)
+            .map(|s| s.index)
+            .collect()
     }
 }
 

@@ -270,6 +270,12 @@ impl PlanFile {
                 return Err(bad(&key, "non-finite coordinate".into()));
             }
             match node.kind {
+                NodeKind::Virtual if node.period.is_some() => {
+                    return Err(bad(
+                        &format!("{key}.period"),
+                        "a virtual node has no period; only task nodes do".into(),
+                    ));
+                }
                 NodeKind::Task => {
                     if task_count != i {
                         return Err(bad(
@@ -294,12 +300,29 @@ impl PlanFile {
         if task_count == 0 {
             return Err(bad("nodes", "no task node".into()));
         }
+        // Two task nodes with one label would be one node to anyone reading the labels.
+        let mut seen_labels = std::collections::HashMap::with_capacity(task_count);
+        for (i, l) in labels.iter().enumerate() {
+            if let Some(j) = seen_labels.insert(l.as_str(), i) {
+                return Err(bad(
+                    &format!("nodes[{i}].label"),
+                    format!("label {l:?} is also the label of nodes[{j}]"),
+                ));
+            }
+        }
         let mut pairs = Vec::with_capacity(self.edges.len());
+        let mut seen_edges = std::collections::HashMap::with_capacity(self.edges.len());
         for (e, &[a, b]) in self.edges.iter().enumerate() {
             if a as usize >= n || b as usize >= n || a == b {
                 return Err(bad(
                     &format!("edges[{e}]"),
                     format!("[{a}, {b}] is not an edge of {n} nodes"),
+                ));
+            }
+            if let Some(f) = seen_edges.insert((a.min(b), a.max(b)), e) {
+                return Err(bad(
+                    &format!("edges[{e}]"),
+                    format!("[{a}, {b}] is listed twice (also edges[{f}]); each pair once"),
                 ));
             }
             pairs.push((a, b));
@@ -316,7 +339,25 @@ impl PlanFile {
             ));
         }
         let mut starts = Vec::with_capacity(self.uavs.len());
+        let mut seen_ids = std::collections::HashMap::with_capacity(self.uavs.len());
         for (m, u) in self.uavs.iter().enumerate() {
+            // Exporters name files by id: two UAVs with one id would overwrite a mission.
+            if let Some(o) = seen_ids.insert(u.id, m) {
+                return Err(bad(
+                    &format!("uavs[{m}].id"),
+                    format!("id {} is also the id of uavs[{o}]", u.id),
+                ));
+            }
+            if u.path.len() > self.horizon {
+                return Err(bad(
+                    &format!("uavs[{m}].path"),
+                    format!(
+                        "{} positions, more than the horizon of {} steps",
+                        u.path.len(),
+                        self.horizon
+                    ),
+                ));
+            }
             if u.start as usize >= n {
                 return Err(bad(
                     &format!("uavs[{m}].start"),
@@ -391,27 +432,67 @@ impl PlanFile {
             ));
         } else {
             for (a, b) in claim.per_node.iter().zip(&fresh.per_node) {
-                let same = a.index == b.index
-                    && a.visits == b.visits
-                    && a.periods.len() == b.periods.len()
-                    && a.periods.iter().zip(&b.periods).all(|(x, y)| close(*x, *y))
-                    && close(a.max_period, b.max_period)
-                    && close(a.mean_period, b.mean_period)
-                    && close(a.entropy, b.entropy)
-                    && close(a.overdue, b.overdue);
-                if !same {
+                let mut wrong = Vec::new();
+                if a.index != b.index {
+                    wrong.push("index");
+                }
+                if a.visits != b.visits {
+                    wrong.push("visits");
+                }
+                if a.periods.len() != b.periods.len()
+                    || !a.periods.iter().zip(&b.periods).all(|(x, y)| close(*x, *y))
+                {
+                    wrong.push("periods");
+                }
+                for (name, x, y) in [
+                    ("max_period", a.max_period, b.max_period),
+                    ("mean_period", a.mean_period, b.mean_period),
+                    ("entropy", a.entropy, b.entropy),
+                    ("overdue", a.overdue, b.overdue),
+                ] {
+                    if !close(x, y) {
+                        wrong.push(name);
+                    }
+                }
+                // Files of other programs have no tail (read as 0): only a claimed,
+                // non-zero tail is a claim ([`PlanFile::unchecked`] lists the others).
+                if a.tail != 0.0 && !close(a.tail, b.tail) {
+                    wrong.push("tail");
+                }
+                if !wrong.is_empty() {
                     out.push(format!(
-                        "per_node[{}]: the file's figures differ from the plan's",
-                        b.index
+                        "per_node[{}].{}: the file's figures differ from the plan's",
+                        b.index,
+                        wrong.join(", .")
                     ));
                 }
             }
+        }
+        if let Some(c) = self.implied_step_seconds(instance, &fresh)
+            && !close(c, self.step_seconds)
+        {
+            out.push(format!(
+                "step_seconds: file says {}, but its periods are those of {c} s per step",
+                self.step_seconds
+            ));
         }
         if claim.violations.len() != fresh.violations.len() {
             out.push(format!(
                 "violations: file lists {}, the checker finds {}",
                 claim.violations.len(),
                 fresh.violations.len()
+            ));
+        } else if let Some((t, (a, b))) = claim
+            .violations
+            .iter()
+            .zip(&fresh.violations)
+            .enumerate()
+            .find(|(_, (a, b))| a != b)
+        {
+            out.push(format!(
+                "violations[{t}]: file says ({}) step {:?} UAV {:?} {:?}, the checker finds ({}) \
+                 step {:?} UAV {:?} {:?}",
+                a.constraint, a.step, a.uav, a.detail, b.constraint, b.step, b.uav, b.detail
             ));
         }
         if claim.swaps != fresh.swaps {
@@ -420,23 +501,117 @@ impl PlanFile {
                 claim.swaps, fresh.swaps
             ));
         }
+        if let Some(said) = &claim.idleness {
+            let again = serde_json::to_value(crate::idleness::idleness(instance, &plan))
+                .unwrap_or(Value::Null);
+            diff_claims("idleness", said, &again, &mut out);
+        }
+        if let Some(said) = &claim.privacy {
+            // The settings are the file's own choice; the figures must follow from them.
+            match said
+                .get("settings")
+                .map(|v| crate::privacy::PrivacySettings::deserialize(v))
+            {
+                Some(Ok(settings)) if settings_are_bounded(&settings, instance.horizon) => {
+                    let again =
+                        serde_json::to_value(crate::privacy::privacy(instance, &plan, &settings))
+                            .unwrap_or(Value::Null);
+                    diff_claims("privacy", said, &again, &mut out);
+                }
+                Some(Ok(_)) => out.push(
+                    "privacy.settings: more histories or tau fractions than a check can \
+                     recompute (at most 16 of each, histories at most the horizon)"
+                        .into(),
+                ),
+                Some(Err(e)) => out.push(format!("privacy.settings: unreadable ({e})")),
+                None => out.push("privacy.settings: missing; the figures cannot be checked".into()),
+            }
+        }
+        out
+    }
+
+    /// The seconds per step that the claimed periods imply, when they imply one: every
+    /// claimed period divided by the recomputed one in steps. `None` when there is no
+    /// period or they disagree among themselves (then `per_node` says so).
+    fn implied_step_seconds(&self, instance: &Instance, fresh: &Metrics) -> Option<f64> {
+        let c = instance.step_seconds;
+        let mut ratio: Option<f64> = None;
+        for (a, b) in self.metrics.per_node.iter().zip(&fresh.per_node) {
+            if a.periods.len() != b.periods.len() {
+                return None;
+            }
+            for (x, y) in a.periods.iter().zip(&b.periods) {
+                let r = x / (y / c);
+                match ratio {
+                    None => ratio = Some(r),
+                    Some(q) if (q - r).abs() <= 1e-9 * q.abs().max(1.0) => {}
+                    Some(_) => return None,
+                }
+            }
+        }
+        ratio.filter(|r| r.is_finite())
+    }
+
+    /// Fields of the file that [`PlanFile::mismatches`] does not check, each with why.
+    pub fn unchecked(&self) -> Vec<String> {
+        let mut out = vec![
+            "planner (name, seed, params) and scenario: who made the plan, not a figure of it"
+                .to_string(),
+            format!(
+                "metrics.forced_moves ({}): echoed; the planner's count of moves made against \
+                 its rules cannot be recounted from the paths",
+                self.metrics.forced_moves
+            ),
+        ];
+        let no_tail = self.metrics.per_node.iter().filter(|s| s.tail == 0.0).count();
+        if no_tail > 0 {
+            out.push(format!(
+                "per_node[*].tail of {no_tail} node(s): absent or 0, read as no claim"
+            ));
+        }
+        if self.metrics.idleness.is_none() {
+            out.push("metrics.idleness: absent".into());
+        }
+        if self.metrics.privacy.is_none() {
+            out.push("metrics.privacy: absent".into());
+        }
         out
     }
 
     /// Parses a plan file's text; `path` names it in errors.
+    ///
+    /// A first pass reads only the format, the horizon and the length of each path,
+    /// skipping every value without storing it, so that a path far longer than the
+    /// horizon is refused before it is allocated.
     pub fn from_json_str(text: &str, path: &str) -> Result<Self, PlanFileError> {
         // Read the format first so that another version gets its own message.
-        if let Ok(Value::Object(map)) = serde_json::from_str::<Value>(text)
-            && let Some(f) = map.get("format")
-            && f.as_str() != Some(FORMAT)
-        {
-            return Err(PlanFileError::Format {
-                path: path.to_string(),
-                found: f
-                    .as_str()
-                    .map(str::to_string)
-                    .unwrap_or_else(|| f.to_string()),
-            });
+        if let Ok(shape) = serde_json::from_str::<Shape>(text) {
+            if let Some(f) = &shape.format
+                && f.as_str() != Some(FORMAT)
+            {
+                return Err(PlanFileError::Format {
+                    path: path.to_string(),
+                    found: f
+                        .as_str()
+                        .map(str::to_string)
+                        .unwrap_or_else(|| f.to_string()),
+                });
+            }
+            if let (Some(horizon), Some(uavs)) = (shape.horizon, &shape.uavs) {
+                for (m, u) in uavs.iter().enumerate() {
+                    if let Some(len) = u.path.0
+                        && len as u64 > horizon
+                    {
+                        return Err(PlanFileError::Invalid {
+                            path: path.to_string(),
+                            key: format!("uavs[{m}].path"),
+                            message: format!(
+                                "{len} positions, more than the horizon of {horizon} steps"
+                            ),
+                        });
+                    }
+                }
+            }
         }
         serde_json::from_str(text).map_err(|e| PlanFileError::Json {
             path: path.to_string(),
@@ -466,6 +641,119 @@ impl PlanFile {
             path: path.display().to_string(),
             source,
         })
+    }
+}
+
+/// Settings a check can afford to recompute: a file is not trusted to ask for 10⁶
+/// histories.
+fn settings_are_bounded(s: &crate::privacy::PrivacySettings, horizon: usize) -> bool {
+    s.history.len() <= 16
+        && s.tau_fractions.len() <= 16
+        && s.history.iter().all(|&h| h <= horizon)
+        && s.follow_lag <= horizon
+}
+
+/// At most this many differences are listed per measure; the rest are counted.
+const MAX_LISTED: usize = 5;
+
+/// Compares a claimed JSON measure with the recomputed one, key by key (numbers within
+/// a relative 1e-9), and pushes the paths that differ; keys the file does not have are
+/// no claim.
+fn diff_claims(root: &str, said: &Value, again: &Value, out: &mut Vec<String>) {
+    let mut found = Vec::new();
+    diff_value(root.to_string(), said, again, &mut found);
+    let extra = found.len().saturating_sub(MAX_LISTED);
+    out.extend(found.into_iter().take(MAX_LISTED));
+    if extra > 0 {
+        out.push(format!("{root}: and {extra} more difference(s)"));
+    }
+}
+
+fn diff_value(at: String, said: &Value, again: &Value, out: &mut Vec<String>) {
+    match (said, again) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64().unwrap_or(f64::NAN), b.as_f64().unwrap_or(f64::NAN));
+            if !((a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)) {
+                out.push(format!("{at}: file says {a}, recomputed {b}"));
+            }
+        }
+        (Value::Object(a), Value::Object(b)) => {
+            for (k, v) in a {
+                match b.get(k) {
+                    Some(w) => diff_value(format!("{at}.{k}"), v, w, out),
+                    None => out.push(format!("{at}.{k}: not a figure this program computes")),
+                }
+            }
+        }
+        (Value::Array(a), Value::Array(b)) => {
+            if a.len() != b.len() {
+                out.push(format!(
+                    "{at}: file lists {} entries, recomputed {}",
+                    a.len(),
+                    b.len()
+                ));
+            } else {
+                for (t, (v, w)) in a.iter().zip(b).enumerate() {
+                    diff_value(format!("{at}[{t}]"), v, w, out);
+                }
+            }
+        }
+        (a, b) if a == b => {}
+        (a, b) => out.push(format!("{at}: file says {a}, recomputed {b}")),
+    }
+}
+
+/// What the first pass of [`PlanFile::from_json_str`] reads; every other value is skipped
+/// unstored. A field of another type than expected is left to the full parse to report.
+#[derive(Deserialize)]
+struct Shape {
+    #[serde(default, deserialize_with = "lenient")]
+    format: Option<Value>,
+    #[serde(default, deserialize_with = "lenient")]
+    horizon: Option<u64>,
+    #[serde(default, deserialize_with = "lenient")]
+    uavs: Option<Vec<ShapeUav>>,
+}
+
+#[derive(Deserialize)]
+struct ShapeUav {
+    #[serde(default)]
+    path: Counted,
+}
+
+/// `Some(value)` when it reads as `T`, else `None` (the value is skipped either way).
+fn lenient<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    // Buffering through `Value` would allocate what the pass avoids; `T` is small here
+    // except for `uavs`, whose paths are only counted.
+    Ok(T::deserialize(d).ok())
+}
+
+/// The number of entries of a JSON array, counted without storing them; `None` when the
+/// value is not an array.
+#[derive(Default)]
+struct Counted(Option<usize>);
+
+impl<'de> Deserialize<'de> for Counted {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Counted;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Counted, A::Error> {
+                let mut n = 0usize;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                Ok(Counted(Some(n)))
+            }
+        }
+        d.deserialize_seq(V)
     }
 }
 
