@@ -55,7 +55,9 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
                     .iter()
                     .map(|n| n.max_period / instance.periods[n.index])
                     .fold(0.0, f64::max);
-                let violations = omaco_model::check(instance, &outcome.plan).violations.len();
+                let report = omaco_model::check(instance, &outcome.plan);
+                let violations = report.violations.len();
+                let feasibility = omaco_model::Feasibility::of(&report, &eval);
                 bar.inc(1);
                 Ok(Run {
                     seed,
@@ -64,6 +66,8 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
                     j: eval.costs.j,
                     worst_normalised,
                     violations,
+                    unvisited: feasibility.unvisited.len(),
+                    collisions: feasibility.collisions,
                     millis,
                 })
             })

@@ -22,18 +22,40 @@ pub fn run(a: EvaluateArgs) -> Result<ExitCode, Error> {
     }
     let plan = file.plan();
     let eval = omaco_model::evaluate(&instance, &plan);
-    let violations = omaco_model::check(&instance, &plan).violations.len();
+    let report = omaco_model::check(&instance, &plan);
+    let violations = report.violations.len();
+    let feasibility = omaco_model::Feasibility::of(&report, &eval);
     let extra = extras(&file, &instance, &plan);
     let text = if a.json {
         let mut v = to_json(&file, &instance, &eval, violations, &extra);
         if let Value::Object(m) = &mut v {
             m.insert("source".into(), json!(a.plan.display().to_string()));
+            m.insert(
+                "feasibility".into(),
+                json!({
+                    "feasible": feasibility.is_feasible(),
+                    "summary": feasibility.headline(),
+                    "unvisited": feasibility
+                        .unvisited
+                        .iter()
+                        .map(|&i| instance.labels[i].clone())
+                        .collect::<Vec<_>>(),
+                    "collisions": feasibility.collisions,
+                    "other_violations": feasibility.other,
+                    "swaps": feasibility.swaps,
+                }),
+            );
         }
         let mut s = serde_json::to_string_pretty(&v)?;
         s.push('\n');
         s
     } else {
-        table(&file, &instance, &eval, violations, &extra)
+        // The verdict leads, so that J1 = 0 of an infeasible plan never reads as good.
+        format!(
+            "{}\n{}",
+            feasibility.headline(),
+            table(&file, &instance, &eval, violations, &extra)
+        )
     };
     common::print(&text)?;
     Ok(ExitCode::SUCCESS)
@@ -123,6 +145,21 @@ fn table(
         "node", "visits", "periods", "max (s)", "mean (s)", "entropy", "overdue (s)", "T (s)"
     );
     for n in &eval.per_node {
+        if n.visits == 0 {
+            let _ = writeln!(
+                s,
+                "{:<label_w$}  {:>6}  {:>7}  {:>8}  {:>8}  {:>7}  {:>11}  {:>7}",
+                instance.labels[n.index],
+                0,
+                0,
+                "never",
+                "-",
+                "-",
+                "unvisited",
+                secs(instance.periods[n.index])
+            );
+            continue;
+        }
         let _ = writeln!(
             s,
             "{:<label_w$}  {:>6}  {:>7}  {:>8}  {:>8.1}  {:>7.4}  {:>11}  {:>7}",
@@ -149,14 +186,23 @@ fn table(
         instance.cost.weight
     );
     let _ = writeln!(s, "min entropy   {:.4}", c.min_entropy);
-    let _ = writeln!(
-        s,
-        "worst node    {}: max period {} s vs T = {} s (overdue {} s)",
-        instance.labels[wn.index],
-        secs(wn.max_period),
-        secs(instance.periods[wn.index]),
-        secs(wn.overdue)
-    );
+    if wn.visits == 0 {
+        let _ = writeln!(
+            s,
+            "worst node    {}: never visited (T = {} s)",
+            instance.labels[wn.index],
+            secs(instance.periods[wn.index])
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "worst node    {}: max period {} s vs T = {} s (overdue {} s)",
+            instance.labels[wn.index],
+            secs(wn.max_period),
+            secs(instance.periods[wn.index]),
+            secs(wn.overdue)
+        );
+    }
     let _ = writeln!(
         s,
         "violations    {violations}{}",
@@ -224,6 +270,7 @@ fn to_json(
             "worst_node": {
                 "index": w.index,
                 "label": instance.labels[w.index],
+                "visited": w.visits > 0,
                 "max_period": w.max_period,
                 "period": t,
                 "overdue": w.overdue,

@@ -75,7 +75,18 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let eval = omaco_model::evaluate(instance, &outcome.plan);
     let worst = eval.worst_node(instance);
     let ws = &eval.per_node[worst];
+    let feasibility =
+        omaco_model::Feasibility::of(&omaco_model::check(instance, &outcome.plan), &eval);
     let mut s = String::new();
+    // The verdict leads: J1 = 0 of a plan that never visits a node must not read as good.
+    let _ = writeln!(s, "{}", feasibility.headline());
+    if !feasibility.unvisited.is_empty() {
+        let _ = writeln!(
+            s,
+            "unvisited     {}",
+            list_labels(instance, &feasibility.unvisited)
+        );
+    }
     let _ = writeln!(
         s,
         "scenario      {} ({}; {} task nodes, {} UAVs, K = {} steps of {} s)",
@@ -115,18 +126,27 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         instance.cost.weight
     );
     let _ = writeln!(s, "min entropy   {:.4}", eval.costs.min_entropy);
-    let _ = writeln!(
-        s,
-        "worst node    {}: max period {} s vs T = {} s{}",
-        instance.labels[ws.index],
-        common::secs(ws.max_period),
-        common::secs(instance.periods[ws.index]),
-        if ws.overdue > 0.0 {
-            format!(" (overdue {} s)", common::secs(ws.overdue))
-        } else {
-            String::new()
-        }
-    );
+    if ws.visits == 0 {
+        let _ = writeln!(
+            s,
+            "worst node    {}: never visited (T = {} s)",
+            instance.labels[ws.index],
+            common::secs(instance.periods[ws.index])
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "worst node    {}: max period {} s vs T = {} s{}",
+            instance.labels[ws.index],
+            common::secs(ws.max_period),
+            common::secs(instance.periods[ws.index]),
+            if ws.overdue > 0.0 {
+                format!(" (overdue {} s)", common::secs(ws.overdue))
+            } else {
+                String::new()
+            }
+        );
+    }
     let _ = writeln!(s, "forced moves  {}", m.forced_moves);
     let _ = writeln!(
         s,
@@ -140,11 +160,36 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     );
     let _ = writeln!(
         s,
-        "time          {:.2} s (best found at iteration {})",
+        "time          {:.2} s ({} at iteration {})",
         elapsed.as_secs_f64(),
+        if feasibility.is_feasible() {
+            "best found"
+        } else {
+            "no feasible plan found; this infeasible one"
+        },
         outcome.history.best_iteration
     );
     let _ = writeln!(s, "plan          {}", out.display());
     common::print(&s)?;
-    Ok(ExitCode::SUCCESS)
+    Ok(if feasibility.is_feasible() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(INFEASIBLE_PLAN)
+    })
+}
+
+/// Exit code of `solve` when the plan it wrote breaks a constraint (`docs/cli.md`).
+pub const INFEASIBLE_PLAN: u8 = 3;
+
+/// Up to 10 labels of `nodes`, then how many more.
+fn list_labels(instance: &omaco_model::Instance, nodes: &[usize]) -> String {
+    let mut s: Vec<String> = nodes
+        .iter()
+        .take(10)
+        .map(|&i| instance.labels[i].clone())
+        .collect();
+    if nodes.len() > 10 {
+        s.push(format!("... ({} more)", nodes.len() - 10));
+    }
+    s.join(", ")
 }

@@ -56,16 +56,23 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
     );
     let _ = writeln!(
         s,
-        "forced moves  {} (as the file says)",
+        "forced moves  {} (as the file says; not recomputable from the paths)",
         file.metrics.forced_moves
     );
     let _ = writeln!(s, "claims        {} mismatch(es)", mismatches.len());
     for m in &mismatches {
         let _ = writeln!(s, "  {m}");
     }
+    let unchecked = file.unchecked();
+    let _ = writeln!(s, "not checked   {} field(s)", unchecked.len());
+    for u in &unchecked {
+        let _ = writeln!(s, "  {u}");
+    }
     let ok = report.violations.is_empty() && mismatches.is_empty();
     let verdict = match (report.violations.is_empty(), mismatches.is_empty()) {
-        (true, true) => "OK: the plan satisfies constraints (2)-(6) and every claim holds",
+        (true, true) => {
+            "OK: the plan satisfies constraints (2)-(6) and every checked claim holds"
+        }
         (false, true) => "FAILED: the plan breaks constraints",
         (true, false) => "FAILED: the file's claims do not hold",
         (false, false) => "FAILED: the plan breaks constraints and the file's claims do not hold",

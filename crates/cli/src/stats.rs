@@ -18,6 +18,10 @@ pub struct Run {
     /// Max over task nodes of max_period / T_i.
     pub worst_normalised: f64,
     pub violations: usize,
+    /// Task nodes the plan never visits (constraint (3)).
+    pub unvisited: usize,
+    /// Violations of (2).
+    pub collisions: usize,
     pub millis: f64,
 }
 
@@ -52,10 +56,16 @@ pub struct Row {
     pub j: Cost,
     pub worst_mean: f64,
     pub worst_max: f64,
-    /// Share of runs with J1 = 0, in [0, 1].
+    /// Share of runs with J1 = 0 and a feasible plan, in [0, 1]: J1 = 0 of a plan that
+    /// leaves nodes unvisited is no success.
     pub j1_zero: f64,
     /// Runs whose plan breaks a constraint.
     pub infeasible: usize,
+    /// Runs whose plan leaves a task node unvisited, and the most nodes one leaves.
+    pub unvisited_runs: usize,
+    pub unvisited_max: usize,
+    /// Runs whose plan has a collision (2).
+    pub collision_runs: usize,
     pub millis: f64,
 }
 
@@ -73,8 +83,15 @@ impl Row {
             j: Cost::of(&values(|r| r.j)),
             worst_mean: Summary::of(&worst).mean,
             worst_max: worst.iter().copied().fold(f64::NAN, f64::max),
-            j1_zero: share(runs.iter().filter(|r| r.j1 == 0.0).count()),
+            j1_zero: share(
+                runs.iter()
+                    .filter(|r| r.j1 == 0.0 && r.violations == 0)
+                    .count(),
+            ),
             infeasible: runs.iter().filter(|r| r.violations > 0).count(),
+            unvisited_runs: runs.iter().filter(|r| r.unvisited > 0).count(),
+            unvisited_max: runs.iter().map(|r| r.unvisited).max().unwrap_or(0),
+            collision_runs: runs.iter().filter(|r| r.collisions > 0).count(),
             millis: Summary::of(&values(|r| r.millis)).mean,
         }
     }
@@ -107,8 +124,10 @@ pub fn markdown(rows: &[Row]) -> Table {
         "J",
         "worst p/T mean",
         "worst p/T max",
-        "J1 = 0",
+        "J1 = 0 (feasible)",
         "infeasible",
+        "unvisited",
+        "collisions",
         "ms/run",
     ]);
     for r in rows {
@@ -122,6 +141,12 @@ pub fn markdown(rows: &[Row]) -> Table {
             num(r.worst_max, DIGITS),
             format!("{:.0} %", 100.0 * r.j1_zero),
             r.infeasible.to_string(),
+            if r.unvisited_runs == 0 {
+                "0".to_string()
+            } else {
+                format!("{} runs, up to {} nodes", r.unvisited_runs, r.unvisited_max)
+            },
+            format!("{} runs", r.collision_runs),
             format!("{:.1}", r.millis),
         ]);
     }
@@ -142,7 +167,8 @@ fn csv_num(x: f64) -> String {
 pub fn csv(rows: &[Row]) -> Table {
     let mut t = Table::new(
         "planner,runs,j1_mean,j1_sd,j2_mean,j2_sd,j2_infinite,j_mean,j_sd,j_infinite,\
-         worst_normalised_mean,worst_normalised_max,j1_zero_share,infeasible,ms_per_run"
+         worst_normalised_mean,worst_normalised_max,j1_zero_share,infeasible,ms_per_run,\
+         unvisited_runs,unvisited_max,collision_runs"
             .split(','),
     );
     for r in rows {
@@ -162,6 +188,9 @@ pub fn csv(rows: &[Row]) -> Table {
             csv_num(r.j1_zero),
             r.infeasible.to_string(),
             csv_num(r.millis),
+            r.unvisited_runs.to_string(),
+            r.unvisited_max.to_string(),
+            r.collision_runs.to_string(),
         ]);
     }
     t
@@ -179,6 +208,8 @@ mod tests {
             j: 0.6 * j1 + 0.4 * j2,
             worst_normalised: 1.0 + j1,
             violations: 0,
+            unvisited: 0,
+            collisions: 0,
             millis: 10.0,
         }
     }
@@ -209,6 +240,18 @@ mod tests {
         );
         let c = csv(&[r]).to_csv();
         assert_eq!(c.lines().count(), 2);
-        assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 15);
+        assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 18);
+    }
+
+    #[test]
+    fn j1_zero_counts_only_feasible_plans() {
+        let mut bad = run(0.0, 0.5);
+        bad.violations = 92;
+        bad.unvisited = 92;
+        let r = Row::new("greedy", &[bad, run(0.0, 0.5), run(0.1, 0.5)]);
+        assert!((r.j1_zero - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!((r.infeasible, r.unvisited_runs, r.unvisited_max), (1, 1, 92));
+        let md = markdown(&[r]).to_markdown();
+        assert!(md.contains("| 33 % | 1 | 1 runs, up to 92 nodes | 0 runs |"), "{md}");
     }
 }

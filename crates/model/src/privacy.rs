@@ -637,6 +637,125 @@ fn intrude(
             continue;
         }
         // free_count[d]: first-half departures whose window at delay d is free and ends
+        // before `half`, by a difference array over each gap after the departure. Only
+        // the gaps long enough for a window are walked: (gap start, first and last
+        // window start).
+        let mut diff = vec![0isize; half + 2];
+        let first_end = v.partition_point(|&x| x < half);
+        let mut gaps: Vec<(usize, usize, usize)> = Vec::new();
+        for u in 0..first_end {
+            let b = if u + 1 < first_end { v[u + 1] } else { half };
+            if b >= v[u] + 1 + tau {
+                gaps.push((v[u], v[u] + 1, b - tau));
+            }
+        }
+        for &a in &first_deps {
+            let from = gaps.partition_point(|g| g.0 < a);
+            for &(_, lo, hi) in &gaps[from..] {
+                diff[lo - a] += 1;
+                diff[hi + 1 - a] -= 1;
+            }
+        }
+        let mut node_best: Option<(usize, usize, usize)> = None; // (free, fit, d)
+        let mut running = 0isize;
+        running += diff[0];
+        // The departures that fit only shrink as d grows: a pointer, not a search.
+        let mut fit = first_deps.len();
+        for (d, &dd) in diff.iter().enumerate().take(half + 1).skip(1) {
+            running += dd;
+            // Departures a with a + d + tau - 1 <= half - 1.
+            let Some(limit) = half.checked_sub(tau + d) else {
+                break;
+            };
+            while fit > 0 && first_deps[fit - 1] > limit {
+                fit -= 1;
+            }
+            if fit == 0 {
+                break;
+            }
+            let free_count = running.max(0) as usize;
+            if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+                node_best = Some((free_count, fit, d));
+            }
+        }
+        let Some((free_count, fit, d)) = node_best else {
+            continue;
+        };
+        // Measure on the second half.
+        let mut attempts = 0;
+        let mut successes = 0;
+        for &a in deps.iter().filter(|&&a| a >= half) {
+            let s = a + d;
+            if s + tau > k_len {
+                continue;
+            }
+            attempts += 1;
+            successes += usize::from(free(v, s, tau));
+        }
+        let attack = Attack {
+            index: i,
+            label: instance.labels.get(i).cloned().unwrap_or_default(),
+            tau_seconds: fraction * period,
+            tau_steps: tau,
+            delay_steps: d,
+            delay_seconds: d as f64 * c,
+            estimated: est.chance(free_count, fit),
+            samples: fit,
+            free_windows: free_count,
+            attempts,
+            successes,
+            success_rate: if attempts == 0 {
+                0.0
+            } else {
+                successes as f64 / attempts as f64
+            },
+        };
+        if best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+            best = Some((free_count, fit, per_node.len()));
+        }
+        per_node.push(attack);
+    }
+    let target = best.map(|(_, _, p)| per_node[p].clone());
+    Intruder {
+        tau_fraction: fraction,
+        learn_steps: half,
+        success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+        attempts: target.as_ref().map_or(0, |t| t.attempts),
+        successes: target.as_ref().map_or(0, |t| t.successes),
+        target,
+        per_node,
+    }
+}
+
+/// The first form of [`intrude`], one walk over every later gap per departure and a
+/// binary search per delay: the oracle of the faster one.
+#[cfg(test)]
+fn intrude_reference(
+    instance: &Instance,
+    visits: &[Vec<usize>],
+    k_len: usize,
+    fraction: f64,
+    est: Estimate,
+) -> Intruder {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let mut per_node = Vec::new();
+    // (free, fit, position in per_node) of the best so far.
+    let mut best: Option<(usize, usize, usize)> = None;
+    for (i, v) in visits.iter().enumerate() {
+        let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
+        let Some(tau) = tau_steps(fraction, period, c) else {
+            continue;
+        };
+        if tau + 1 > half {
+            continue; // no window of a first-half departure fits in the first half
+        }
+        let deps = departures(v, k_len);
+        let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
+        if first_deps.is_empty() {
+            continue;
+        }
+        // free_count[d]: first-half departures whose window at delay d is free and ends
         // before `half`, by a difference array over each gap after the departure.
         let mut diff = vec![0isize; half + 2];
         let first_end = v.partition_point(|&x| x < half);
@@ -1027,6 +1146,33 @@ mod tests {
                 .count();
         }
         assert!(telling > 20, "{telling}");
+    }
+
+    #[test]
+    fn intruder_equals_its_first_form() {
+        let mut seed = 4242u64;
+        for case in 0..300 {
+            let k = 2 + (lcg(&mut seed) % 300) as usize;
+            let m = 1 + (case % 4);
+            // Few distinct nodes for dense visits, many for sparse ones.
+            let alpha = [4, 9, 30][case % 3];
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| (0..k).map(|_| (lcg(&mut seed) % alpha) as u32).collect())
+                .collect();
+            let periods = vec![5.0 + (case % 11) as f64 * 5.0, 20.0, 60.0];
+            let inst = line(k, periods, vec![0; m]);
+            let plan = Plan::new(paths);
+            let visits = visit_steps(3, &plan, k);
+            for f in [0.1, 0.25, 0.5, 1.0] {
+                for est in [Estimate::Laplace, Estimate::PlugIn] {
+                    assert_eq!(
+                        intrude(&inst, &visits, k, f, est),
+                        intrude_reference(&inst, &visits, k, f, est),
+                        "case {case} f {f}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

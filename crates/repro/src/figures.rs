@@ -1095,11 +1095,26 @@ struct PeriodsFigure<'a> {
 impl Figure for PeriodsFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let inst = self.instance;
-        let legend = [
+        let unvisited: Vec<usize> = self
+            .eval
+            .per_node
+            .iter()
+            .filter(|s| s.visits == 0)
+            .map(|s| s.index)
+            .collect();
+        let mut legend = vec![
             ("actual period".to_string(), Mark::Dot(PERIOD_BLUE, 5)),
             ("expected period T_i".to_string(), Mark::Bar(BOUND_BLACK)),
             ("over T_i".to_string(), Mark::Dot(OVER_RED, 5)),
         ];
+        // A node with no visit has no period to draw; without a mark it would look
+        // punctual.
+        if !unvisited.is_empty() {
+            legend.push((
+                format!("never visited ({} nodes)", unvisited.len()),
+                Mark::Line(OVER_RED),
+            ));
+        }
         let area = frame(root, self.title, &legend)?;
         let n = inst.task_count.max(
             self.eval
@@ -1183,6 +1198,10 @@ impl Figure for PeriodsFigure<'_> {
                     }),
             )?;
         }
+        chart.draw_series(unvisited.iter().map(|&i| {
+            let x = i as f64 + 1.0;
+            PathElement::new(vec![(x, 0.0), (x, top * 1.1)], OVER_RED.stroke_width(3))
+        }))?;
         Ok(())
     }
 }

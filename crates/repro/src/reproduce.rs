@@ -618,6 +618,12 @@ fn share(v: &[f64], f: impl Fn(f64) -> bool) -> f64 {
     v.iter().filter(|&&x| f(x)).count() as f64 / v.len().max(1) as f64
 }
 
+/// Share of runs with J1 = 0 whose plan breaks no constraint (an unvisited node leaves
+/// J1 at 0; such a run must not count as punctual).
+fn feasible_zero(runs: &[Run]) -> f64 {
+    runs.iter().filter(|r| r.punctual_and_feasible()).count() as f64 / runs.len().max(1) as f64
+}
+
 fn claims(
     om_c: &[Run],
     ac_c: &[Run],
@@ -667,12 +673,12 @@ fn claims(
         (med(a) <= med(b) && t.z < 0.0 && t.p < 0.05, t.p)
     };
     let (a, b) = (j1(om_c), j1(om_i));
-    let (sa, sb) = (share(&a, |x| x == 0.0), share(&b, |x| x == 0.0));
+    let (sa, sb) = (feasible_zero(om_c), feasible_zero(om_i));
     add(
         "1. OMACO meets every expected period on both instances (J1 = 0)",
         "J1 = 0 (Fig. 5, 11)",
         format!(
-            "J1 = 0 in {:.0}% of seeds (complete), {:.0}% (incomplete); max J1 {} / {}",
+            "J1 = 0 and feasible in {:.0}% of seeds (complete), {:.0}% (incomplete); max J1 {} / {}",
             sa * 100.0,
             sb * 100.0,
             num(Summary::of(&a).max, 3),
@@ -828,7 +834,7 @@ fn study_row(
     vec![
         name.to_string(),
         Summary::of(&j1).pm(3),
-        format!("{:.0}%", share(&j1, |x| x == 0.0) * 100.0),
+        format!("{:.0}%", feasible_zero(runs) * 100.0),
         Summary::of(&h).pm(3),
         Summary::of(&j).pm(3),
         Summary::of(&wp).pm(3),
@@ -840,7 +846,7 @@ fn study_row(
 const STUDY_HEADERS: [&str; 8] = [
     "configuration",
     "J1",
-    "J1 = 0",
+    "J1 = 0 (feasible)",
     "min entropy",
     "J",
     "worst period / T",
@@ -1002,7 +1008,7 @@ fn planner_comparison(
         "scenario",
         "planner",
         "J1",
-        "J1 = 0",
+        "J1 = 0 (feasible)",
         "J2",
         "J",
         "worst period / T",
@@ -1010,6 +1016,8 @@ fn planner_comparison(
         "min entropy",
         "intruder (τ = 0.5 T)",
         "plans with a violation",
+        "unvisited nodes (max)",
+        "plans with a collision",
         "forced moves per plan",
         "ms per run",
     ]);
@@ -1034,7 +1042,7 @@ fn planner_comparison(
                 problem.scenario.name.clone(),
                 name.to_string(),
                 Summary::of(&j1).pm(3),
-                format!("{:.0}%", share(&j1, |x| x == 0.0) * 100.0),
+                format!("{:.0}%", feasible_zero(&runs) * 100.0),
                 infnote(Summary::of(&j2).pm(3)),
                 infnote(Summary::of(&j).pm(3)),
                 Summary::of(&series(&runs, |r| r.worst_normalised_period(problem))).pm(3),
@@ -1043,6 +1051,15 @@ fn planner_comparison(
                 Summary::of(&series(&runs, Run::intruder)).pm(3),
                 runs.iter()
                     .filter(|r| !r.report.violations.is_empty())
+                    .count()
+                    .to_string(),
+                runs.iter()
+                    .map(Run::unvisited)
+                    .max()
+                    .unwrap_or(0)
+                    .to_string(),
+                runs.iter()
+                    .filter(|r| r.collisions() > 0)
                     .count()
                     .to_string(),
                 num(
@@ -1087,7 +1104,7 @@ fn privacy_front(
             "planner",
             "worst period / T",
             "intruder success (τ = 0.5 T)",
-            "J1 = 0",
+            "J1 = 0 (feasible)",
             "min entropy",
         ]);
         let mut clouds = Vec::new();
@@ -1113,10 +1130,7 @@ fn privacy_front(
                 label.clone(),
                 Summary::of(&wp).pm(3),
                 Summary::of(&intr).pm(3),
-                format!(
-                    "{:.0}%",
-                    share(&series(&runs, Run::j1), |x| x == 0.0) * 100.0
-                ),
+                format!("{:.0}%", feasible_zero(&runs) * 100.0),
                 Summary::of(&series(&runs, |r| r.outcome.costs.min_entropy)).pm(3),
             ]);
             clouds.push((label.clone(), wp.into_iter().zip(intr).collect()));

@@ -39,6 +39,22 @@ impl Run {
             .fold(0.0, f64::max)
     }
 
+    /// Task nodes the plan never visits (constraint (3)).
+    pub fn unvisited(&self) -> usize {
+        self.eval.per_node.iter().filter(|s| s.visits == 0).count()
+    }
+
+    /// Violations of (2): two UAVs on one node at one step.
+    pub fn collisions(&self) -> usize {
+        self.report.count(omaco_model::Constraint::OneUavPerNode)
+    }
+
+    /// J1 = 0 and no constraint broken: J1 of a plan that leaves nodes unvisited can be 0,
+    /// and that is no success.
+    pub fn punctual_and_feasible(&self) -> bool {
+        self.j1() == 0.0 && self.report.is_feasible()
+    }
+
     /// Mean visits per task node.
     pub fn mean_visits(&self) -> f64 {
         let n = self.eval.per_node.len().max(1) as f64;
