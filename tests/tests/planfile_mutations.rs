@@ -79,7 +79,9 @@ fn mutate(v: &mut Value, rng: &mut SplitMix64) {
     paths(v, &mut Vec::new(), &mut all);
     let target = all[rng.below(all.len())].clone();
     let donor_path = all[rng.below(all.len())].clone();
-    let donor = get_mut(v, &donor_path).map(|d| d.clone()).unwrap_or(Value::Null);
+    let donor = get_mut(v, &donor_path)
+        .map(|d| d.clone())
+        .unwrap_or(Value::Null);
     let Some((last, parent_path)) = target.split_last() else {
         return;
     };

@@ -70,9 +70,7 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
     }
     let ok = report.violations.is_empty() && mismatches.is_empty();
     let verdict = match (report.violations.is_empty(), mismatches.is_empty()) {
-        (true, true) => {
-            "OK: the plan satisfies constraints (2)-(6) and every checked claim holds"
-        }
+        (true, true) => "OK: the plan satisfies constraints (2)-(6) and every checked claim holds",
         (false, true) => "FAILED: the plan breaks constraints",
         (true, false) => "FAILED: the file's claims do not hold",
         (false, false) => "FAILED: the plan breaks constraints and the file's claims do not hold",

@@ -250,8 +250,14 @@ mod tests {
         bad.unvisited = 92;
         let r = Row::new("greedy", &[bad, run(0.0, 0.5), run(0.1, 0.5)]);
         assert!((r.j1_zero - 1.0 / 3.0).abs() < 1e-12);
-        assert_eq!((r.infeasible, r.unvisited_runs, r.unvisited_max), (1, 1, 92));
+        assert_eq!(
+            (r.infeasible, r.unvisited_runs, r.unvisited_max),
+            (1, 1, 92)
+        );
         let md = markdown(&[r]).to_markdown();
-        assert!(md.contains("| 33 % | 1 | 1 runs, up to 92 nodes | 0 runs |"), "{md}");
+        assert!(
+            md.contains("| 33 % | 1 | 1 runs, up to 92 nodes | 0 runs |"),
+            "{md}"
+        );
     }
 }

@@ -77,7 +77,9 @@ fn names(dir: &Path, v: &Value, field: &str) {
     let out = run(dir, &["verify", s(&p)]);
     assert_eq!(out.code, 1, "{field}: {out:?}");
     assert!(
-        out.stdout.lines().any(|l| l.trim_start().starts_with(field)),
+        out.stdout
+            .lines()
+            .any(|l| l.trim_start().starts_with(field)),
         "{field} not named:\n{}",
         out.stdout
     );
@@ -100,7 +102,11 @@ fn refused(dir: &Path, v: &Value, key: &str, what: &str) {
         assert_eq!(line.lines().count(), 1, "{line}");
         assert!(line.contains(key) && line.contains(what), "{line}");
     }
-    assert_eq!(fs::read_dir(dir).unwrap().count(), before, "something was written");
+    assert_eq!(
+        fs::read_dir(dir).unwrap().count(),
+        before,
+        "something was written"
+    );
 }
 
 #[test]
@@ -109,7 +115,15 @@ fn a_short_horizon_gives_exit_3_and_an_infeasible_summary() {
     let sc = scenario(dir.path(), 40);
     let plan = dir.path().join("short.json");
     // One random rollout of 40 steps leaves nodes unvisited (seed 1: four of them).
-    let args = ["solve", s(&sc), "--planner", "random", "--out", s(&plan), "--quiet"];
+    let args = [
+        "solve",
+        s(&sc),
+        "--planner",
+        "random",
+        "--out",
+        s(&plan),
+        "--quiet",
+    ];
     let out = run(dir.path(), &args);
     assert_eq!(out.code, 3, "{out:?}");
     let first = out.stdout.lines().next().unwrap();
@@ -119,7 +133,11 @@ fn a_short_horizon_gives_exit_3_and_an_infeasible_summary() {
     );
     assert!(first.contains("collision"), "{first}");
     assert!(out.stdout.contains("unvisited     "), "{}", out.stdout);
-    assert!(out.stdout.contains(": never visited (T = "), "{}", out.stdout);
+    assert!(
+        out.stdout.contains(": never visited (T = "),
+        "{}",
+        out.stdout
+    );
     assert!(!out.stdout.contains("best found"), "{}", out.stdout);
     assert!(
         out.stdout.contains("no feasible plan found"),
@@ -153,7 +171,8 @@ fn a_feasible_plan_says_so_and_exits_0() {
     let out = run(dir.path(), &args);
     assert_eq!(out.code, 0, "{out:?}");
     assert!(
-        out.stdout.starts_with("feasible: all 10 task nodes visited; 0 collisions\n"),
+        out.stdout
+            .starts_with("feasible: all 10 task nodes visited; 0 collisions\n"),
         "{}",
         out.stdout
     );
@@ -178,16 +197,33 @@ fn compare_counts_j1_zero_only_for_feasible_plans() {
     );
     assert_eq!(out.code, 0, "{out:?}");
     assert!(out.stdout.contains("J1 = 0 (feasible)"), "{}", out.stdout);
-    for row in out.stdout.lines().filter(|l| l.starts_with("| random") || l.starts_with("| cyclic")) {
+    for row in out
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with("| random") || l.starts_with("| cyclic"))
+    {
         // No plan of 40 steps visits 10 nodes: no feasible J1 = 0, every run unvisited.
         assert!(row.contains("| 0 % | 2 | 2 runs, up to "), "{row}");
     }
     let csv = run(
         dir.path(),
-        &["compare", s(&sc), "--planners", "random", "--seeds", "2", "--format", "csv", "--quiet"],
+        &[
+            "compare",
+            s(&sc),
+            "--planners",
+            "random",
+            "--seeds",
+            "2",
+            "--format",
+            "csv",
+            "--quiet",
+        ],
     );
     let header = csv.stdout.lines().next().unwrap();
-    assert!(header.ends_with("unvisited_runs,unvisited_max,collision_runs"), "{header}");
+    assert!(
+        header.ends_with("unvisited_runs,unvisited_max,collision_runs"),
+        "{header}"
+    );
     assert!(csv.stdout.lines().nth(1).unwrap().contains(",0,"));
 }
 
@@ -214,7 +250,12 @@ fn inconsistent_files_are_refused_with_exit_2() {
 
     let mut label = v.clone();
     label["nodes"][4]["label"] = label["nodes"][2]["label"].clone();
-    refused(dir.path(), &label, "nodes[4].label", "also the label of nodes[2]");
+    refused(
+        dir.path(),
+        &label,
+        "nodes[4].label",
+        "also the label of nodes[2]",
+    );
 
     let mut period = v.clone();
     period["nodes"][12]["period"] = Value::from(100.0);
@@ -224,7 +265,12 @@ fn inconsistent_files_are_refused_with_exit_2() {
     let mut long = v.clone();
     let path = long["uavs"][2]["path"].as_array_mut().unwrap();
     path.push(path[path.len() - 2].clone());
-    refused(dir.path(), &long, "uavs[2].path", "501 positions, more than the horizon of 500");
+    refused(
+        dir.path(),
+        &long,
+        "uavs[2].path",
+        "501 positions, more than the horizon of 500",
+    );
 }
 
 #[test]
@@ -234,15 +280,22 @@ fn a_huge_path_is_refused_before_it_is_read() {
     // Three million entries (the case had 30 million; the first pass only
     // counts them either way).
     let text = serde_json::to_string(&v).unwrap();
-    let first = format!("\"path\":{}", serde_json::to_string(&v["uavs"][0]["path"]).unwrap());
+    let first = format!(
+        "\"path\":{}",
+        serde_json::to_string(&v["uavs"][0]["path"]).unwrap()
+    );
     assert!(text.contains(&first));
     let huge = format!("\"path\":[{}0]", "0,".repeat(3_000_000 - 1));
     let p = dir.path().join("huge.json");
     fs::write(&p, text.replacen(&first, &huge, 1)).unwrap();
-    let out = run(dir.path(), &["export", s(&p), "--format", "csv", "--out", "x.csv"]);
+    let out = run(
+        dir.path(),
+        &["export", s(&p), "--format", "csv", "--out", "x.csv"],
+    );
     assert_eq!(out.code, 2, "{out:?}");
     assert!(
-        out.stderr.contains("uavs[0].path: 3000000 positions, more than the horizon of 500"),
+        out.stderr
+            .contains("uavs[0].path: 3000000 positions, more than the horizon of 500"),
         "{}",
         out.stderr
     );
@@ -255,10 +308,18 @@ fn verify_recomputes_every_claim() {
     let (plan, v) = feasible(dir.path());
     let out = run(dir.path(), &["verify", s(&plan)]);
     assert_eq!(out.code, 0, "{out:?}");
-    assert!(out.stdout.contains("claims        0 mismatch(es)"), "{}", out.stdout);
+    assert!(
+        out.stdout.contains("claims        0 mismatch(es)"),
+        "{}",
+        out.stdout
+    );
     // What it cannot recompute, it says.
     assert!(out.stdout.contains("not checked"), "{}", out.stdout);
-    assert!(out.stdout.contains("metrics.forced_moves (0): echoed"), "{}", out.stdout);
+    assert!(
+        out.stdout.contains("metrics.forced_moves (0): echoed"),
+        "{}",
+        out.stdout
+    );
 
     let tamper = |f: &dyn Fn(&mut Value)| {
         let mut t = v.clone();
@@ -279,9 +340,7 @@ fn verify_recomputes_every_claim() {
     );
     names(
         dir.path(),
-        &tamper(&|t| {
-            t["metrics"]["privacy"]["intruder"][1]["success_rate"] = Value::from(0.123)
-        }),
+        &tamper(&|t| t["metrics"]["privacy"]["intruder"][1]["success_rate"] = Value::from(0.123)),
         "privacy.intruder[1].success_rate:",
     );
     names(
@@ -319,7 +378,11 @@ fn verify_recomputes_every_claim() {
         &tamper(&|t| bump(&mut t["metrics"]["per_node"][2]["visits"])),
         "per_node[2].visits:",
     );
-    names(dir.path(), &tamper(&|t| t["step_seconds"] = Value::from(4.0)), "step_seconds:");
+    names(
+        dir.path(),
+        &tamper(&|t| t["step_seconds"] = Value::from(4.0)),
+        "step_seconds:",
+    );
     names(
         dir.path(),
         &tamper(&|t| bump(&mut t["metrics"]["swaps"])),
@@ -408,7 +471,10 @@ fn arbitrary_bytes_are_refused_and_nothing_is_written() {
             }
             if out.code == 2 {
                 assert_eq!(out.stderr.trim_end().lines().count(), 1, "{out:?}");
-                assert!(!work.join("out.csv").exists(), "case {case}: written on error");
+                assert!(
+                    !work.join("out.csv").exists(),
+                    "case {case}: written on error"
+                );
             }
         }
         let _ = fs::remove_file(work.join("out.csv"));

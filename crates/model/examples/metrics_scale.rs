@@ -58,6 +58,14 @@ fn main() {
     let t = Instant::now();
     let p = privacy::privacy(inst, &plan, &privacy::PrivacySettings::default());
     let priv_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let no_intruder = privacy::PrivacySettings {
+        tau_fractions: Vec::new(),
+        ..privacy::PrivacySettings::default()
+    };
+    let _ = privacy::privacy(inst, &plan, &no_intruder);
+    let rest_s = t.elapsed().as_secs_f64();
+    println!("privacy without the intruder {rest_s:.3} s");
     println!(
         "K = {k}, {} UAVs: evaluate + check {eval_s:.3} s, idleness {idle_s:.3} s, privacy \
          {priv_s:.3} s (longest repeat {}, intruder {:?})",

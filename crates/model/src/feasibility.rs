@@ -47,9 +47,8 @@ impl Feasibility {
     /// One line that leads a summary: `INFEASIBLE: 92 of 163 task nodes never visited;
     /// 0 collisions`, or `feasible: ...` when nothing is broken.
     pub fn headline(&self) -> String {
-        let plural = |n: usize, one: &str, many: &str| {
-            format!("{n} {}", if n == 1 { one } else { many })
-        };
+        let plural =
+            |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let mut s = if self.is_feasible() {
             format!(
                 "feasible: all {} task nodes visited; 0 collisions",
@@ -132,11 +131,17 @@ mod tests {
         let f = Feasibility::of(&check(&inst, &plan), &eval);
         // Both stand on node 1 at steps 3 and 7.
         assert_eq!(f.collisions, 2);
-        assert!(f.headline().starts_with("INFEASIBLE: 0 of 3 task nodes never visited; 2 collisions"));
+        assert!(
+            f.headline()
+                .starts_with("INFEASIBLE: 0 of 3 task nodes never visited; 2 collisions")
+        );
         let one = line(9, vec![40.0, 20.0, 40.0], vec![0]);
         let plan = Plan::new(vec![a]);
         let f = Feasibility::of(&check(&one, &plan), &evaluate(&one, &plan));
         assert!(f.is_feasible());
-        assert_eq!(f.headline(), "feasible: all 3 task nodes visited; 0 collisions");
+        assert_eq!(
+            f.headline(),
+            "feasible: all 3 task nodes visited; 0 collisions"
+        );
     }
 }

@@ -563,7 +563,12 @@ impl PlanFile {
                 self.metrics.forced_moves
             ),
         ];
-        let no_tail = self.metrics.per_node.iter().filter(|s| s.tail == 0.0).count();
+        let no_tail = self
+            .metrics
+            .per_node
+            .iter()
+            .filter(|s| s.tail == 0.0)
+            .count();
         if no_tail > 0 {
             out.push(format!(
                 "per_node[*].tail of {no_tail} node(s): absent or 0, read as no claim"
@@ -672,7 +677,10 @@ fn diff_claims(root: &str, said: &Value, again: &Value, out: &mut Vec<String>) {
 fn diff_value(at: String, said: &Value, again: &Value, out: &mut Vec<String>) {
     match (said, again) {
         (Value::Number(a), Value::Number(b)) => {
-            let (a, b) = (a.as_f64().unwrap_or(f64::NAN), b.as_f64().unwrap_or(f64::NAN));
+            let (a, b) = (
+                a.as_f64().unwrap_or(f64::NAN),
+                b.as_f64().unwrap_or(f64::NAN),
+            );
             if !((a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)) {
                 out.push(format!("{at}: file says {a}, recomputed {b}"));
             }
@@ -745,7 +753,10 @@ impl<'de> Deserialize<'de> for Counted {
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str("an array")
             }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Counted, A::Error> {
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Counted, A::Error> {
                 let mut n = 0usize;
                 while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
                     n += 1;

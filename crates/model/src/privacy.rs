@@ -618,6 +618,19 @@ fn intrude(
     fraction: f64,
     est: Estimate,
 ) -> Intruder {
+    intrude_with(instance, visits, k_len, fraction, est, None)
+}
+
+/// [`intrude`], with the way of counting free windows forced (`Some(true)`: by FFT,
+/// `Some(false)`: pair by pair) or chosen by cost (`None`).
+fn intrude_with(
+    instance: &Instance,
+    visits: &[Vec<usize>],
+    k_len: usize,
+    fraction: f64,
+    est: Estimate,
+    fft: Option<bool>,
+) -> Intruder {
     let c = instance.step_seconds;
     let half = k_len / 2;
     let mut per_node = Vec::new();
@@ -649,11 +662,23 @@ fn intrude(
                 gaps.push((v[u], v[u] + 1, b - tau));
             }
         }
-        for &a in &first_deps {
-            let from = gaps.partition_point(|g| g.0 < a);
-            for &(_, lo, hi) in &gaps[from..] {
-                diff[lo - a] += 1;
-                diff[hi + 1 - a] -= 1;
+        // Pairs (departure, later gap) walked one by one: quadratic in the visits of a
+        // busy node. Past a size the same counts come from one correlation by FFT.
+        let pairs: usize = first_deps
+            .iter()
+            .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 < a))
+            .sum();
+        let size = (2 * half + 2).next_power_of_two();
+        let by_fft = fft.unwrap_or(pairs > 4 * size * size.trailing_zeros() as usize);
+        if by_fft {
+            correlate_windows(&first_deps, &gaps, size, &mut diff);
+        } else {
+            for &a in &first_deps {
+                let from = gaps.partition_point(|g| g.0 < a);
+                for &(_, lo, hi) in &gaps[from..] {
+                    diff[lo - a] += 1;
+                    diff[hi + 1 - a] -= 1;
+                }
             }
         }
         let mut node_best: Option<(usize, usize, usize)> = None; // (free, fit, d)
@@ -724,6 +749,91 @@ fn intrude(
         successes: target.as_ref().map_or(0, |t| t.successes),
         target,
         per_node,
+    }
+}
+
+/// The difference array of the free-window counts by one correlation: `diff[x]` =
+/// Σ over departures a of (#window intervals starting at a + x − #ending at a + x − 1),
+/// i.e. the correlation of the departures with +1 at every `lo` and −1 at every `hi + 1`.
+/// Pairs whose gap lies before the departure give two lags ≤ 0 that cancel, so all pairs
+/// may be counted. Exact: the counts are integers far below 2^52 and the rounding error
+/// of the FFT far below 1/2.
+fn correlate_windows(
+    deps: &[usize],
+    gaps: &[(usize, usize, usize)],
+    size: usize,
+    diff: &mut [isize],
+) {
+    // Both real signals in one complex FFT: z = w + i·D.
+    let mut re = vec![0.0f64; size];
+    let mut im = vec![0.0f64; size];
+    for &(_, lo, hi) in gaps {
+        re[lo] += 1.0;
+        re[hi + 1] -= 1.0;
+    }
+    for &a in deps {
+        im[a] += 1.0;
+    }
+    fft(&mut re, &mut im, false);
+    // W = (Z[k] + conj Z[-k]) / 2, D^ = (Z[k] - conj Z[-k]) / 2i; P = conj(D^) · W.
+    let mut pr = vec![0.0f64; size];
+    let mut pi = vec![0.0f64; size];
+    for k in 0..size {
+        let nk = (size - k) % size;
+        let (zr, zi, yr, yi) = (re[k], im[k], re[nk], -im[nk]);
+        let (wr, wi) = ((zr + yr) / 2.0, (zi + yi) / 2.0);
+        let (dr, di) = ((zi - yi) / 2.0, (zr - yr) / 2.0); // conj(D^)
+        pr[k] = dr * wr - di * wi;
+        pi[k] = dr * wi + di * wr;
+    }
+    fft(&mut pr, &mut pi, true);
+    let n = size as f64;
+    for (x, d) in diff.iter_mut().enumerate().skip(1) {
+        *d = (pr[x] / n).round() as isize;
+    }
+}
+
+/// In-place iterative radix-2 FFT, `re.len()` a power of two; the inverse is unscaled.
+/// Every root is computed directly (no running products) to keep the error small.
+fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
+    let n = re.len();
+    let mut j = 0usize;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let sign = if inverse { 1.0 } else { -1.0 };
+    let (wr, wi): (Vec<f64>, Vec<f64>) = (0..n / 2)
+        .map(|k| {
+            let ang = sign * 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            (ang.cos(), ang.sin())
+        })
+        .unzip();
+    let mut len = 2;
+    while len <= n {
+        let step = n / len;
+        let h = len / 2;
+        for start in (0..n).step_by(len) {
+            for k in 0..h {
+                let (cr, ci) = (wr[k * step], wi[k * step]);
+                let (a, b) = (start + k, start + k + h);
+                let xr = re[b] * cr - im[b] * ci;
+                let xi = re[b] * ci + im[b] * cr;
+                re[b] = re[a] - xr;
+                im[b] = im[a] - xi;
+                re[a] += xr;
+                im[a] += xi;
+            }
+        }
+        len <<= 1;
     }
 }
 
@@ -1165,11 +1275,20 @@ mod tests {
             let visits = visit_steps(3, &plan, k);
             for f in [0.1, 0.25, 0.5, 1.0] {
                 for est in [Estimate::Laplace, Estimate::PlugIn] {
+                    let want = intrude_reference(&inst, &visits, k, f, est);
                     assert_eq!(
                         intrude(&inst, &visits, k, f, est),
-                        intrude_reference(&inst, &visits, k, f, est),
+                        want,
                         "case {case} f {f}"
                     );
+                    // Both ways of counting, whatever the cost rule picks.
+                    for fft in [false, true] {
+                        assert_eq!(
+                            intrude_with(&inst, &visits, k, f, est, Some(fft)),
+                            want,
+                            "case {case} f {f} fft {fft}"
+                        );
+                    }
                 }
             }
         }
