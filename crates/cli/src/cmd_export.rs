@@ -55,6 +55,14 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
                 let mut names = Vec::new();
                 for (id, wps) in &missions {
                     let name = export::wpl_file_name(*id);
+                    // Never two missions under one name (the reader refuses twin ids; this
+                    // holds whatever built the file).
+                    if names.contains(&name) {
+                        return Err(anyhow::anyhow!(
+                            "{}: two UAVs would both be written as {name}",
+                            a.plan.display()
+                        ));
+                    }
                     let text = wpl::write(&export::mission(wps, origin, a.altitude));
                     std::fs::write(stage.join(&name), text)
                         .map_err(|e| errors::write(&a.out.join(&name), &e))?;

@@ -512,15 +512,15 @@ impl PlanFile {
                 .get("settings")
                 .map(|v| crate::privacy::PrivacySettings::deserialize(v))
             {
-                Some(Ok(settings)) if settings_are_bounded(&settings, instance.horizon) => {
+                Some(Ok(settings)) if settings_are_bounded(&settings) => {
                     let again =
                         serde_json::to_value(crate::privacy::privacy(instance, &plan, &settings))
                             .unwrap_or(Value::Null);
                     diff_claims("privacy", said, &again, &mut out);
                 }
                 Some(Ok(_)) => out.push(
-                    "privacy.settings: more histories or tau fractions than a check can \
-                     recompute (at most 16 of each, histories at most the horizon)"
+                    "privacy.settings: more than a check can recompute (at most 16 \
+                     histories of up to 64 entries, 16 tau fractions, a lag of 10000 steps)"
                         .into(),
                 ),
                 Some(Err(e)) => out.push(format!("privacy.settings: unreadable ({e})")),
@@ -650,13 +650,18 @@ impl PlanFile {
 }
 
 /// Settings a check can afford to recompute: a file is not trusted to ask for 10⁶
-/// histories.
-fn settings_are_bounded(s: &crate::privacy::PrivacySettings, horizon: usize) -> bool {
+/// histories (each costs a sort), histories as long as the plan, or a lag that makes
+/// following quadratic.
+fn settings_are_bounded(s: &crate::privacy::PrivacySettings) -> bool {
     s.history.len() <= 16
         && s.tau_fractions.len() <= 16
-        && s.history.iter().all(|&h| h <= horizon)
-        && s.follow_lag <= horizon
+        && s.history.iter().all(|&h| h <= MAX_HISTORY)
+        && s.follow_lag <= MAX_FOLLOW_LAG
 }
+
+/// Longest history and lag [`settings_are_bounded`] lets through.
+const MAX_HISTORY: usize = 64;
+const MAX_FOLLOW_LAG: usize = 10_000;
 
 /// At most this many differences are listed per measure; the rest are counted.
 const MAX_LISTED: usize = 5;
