@@ -510,7 +510,7 @@ impl PlanFile {
             // The settings are the file's own choice; the figures must follow from them.
             match said
                 .get("settings")
-                .map(|v| crate::privacy::PrivacySettings::deserialize(v))
+                .map(crate::privacy::PrivacySettings::deserialize)
             {
                 Some(Ok(settings)) if settings_are_bounded(&settings) => {
                     let again =
@@ -686,7 +686,9 @@ fn diff_value(at: String, said: &Value, again: &Value, out: &mut Vec<String>) {
                 a.as_f64().unwrap_or(f64::NAN),
                 b.as_f64().unwrap_or(f64::NAN),
             );
-            if !((a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)) {
+            // NaN on either side is a difference too.
+            let same = (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+            if !same {
                 out.push(format!("{at}: file says {a}, recomputed {b}"));
             }
         }
