@@ -111,6 +111,14 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
                         t.push('\n');
                         (mission::plan_file_name(m.uav), t)
                     };
+                    // Never two missions under one name (the reader refuses twin ids; this
+                    // holds whatever built the file).
+                    if names.contains(&name) {
+                        return Err(anyhow::anyhow!(
+                            "{}: two UAVs would both be written as {name}",
+                            a.plan.display()
+                        ));
+                    }
                     std::fs::write(stage.join(&name), text)
                         .map_err(|e| errors::write(&a.out.join(&name), &e))?;
                     names.push(name);

@@ -618,6 +618,235 @@ fn intrude(
     fraction: f64,
     est: Estimate,
 ) -> Intruder {
+    intrude_with(instance, visits, k_len, fraction, est, None)
+}
+
+/// [`intrude`], with the way of counting free windows forced (`Some(true)`: by FFT,
+/// `Some(false)`: pair by pair) or chosen by cost (`None`).
+fn intrude_with(
+    instance: &Instance,
+    visits: &[Vec<usize>],
+    k_len: usize,
+    fraction: f64,
+    est: Estimate,
+    fft: Option<bool>,
+) -> Intruder {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let mut per_node = Vec::new();
+    // (free, fit, position in per_node) of the best so far.
+    let mut best: Option<(usize, usize, usize)> = None;
+    for (i, v) in visits.iter().enumerate() {
+        let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
+        let Some(tau) = tau_steps(fraction, period, c) else {
+            continue;
+        };
+        if tau + 1 > half {
+            continue; // no window of a first-half departure fits in the first half
+        }
+        let deps = departures(v, k_len);
+        let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
+        if first_deps.is_empty() {
+            continue;
+        }
+        // free_count[d]: first-half departures whose window at delay d is free and ends
+        // before `half`, by a difference array over each gap after the departure. Only
+        // the gaps long enough for a window are walked: (gap start, first and last
+        // window start).
+        let mut diff = vec![0isize; half + 2];
+        let first_end = v.partition_point(|&x| x < half);
+        let mut gaps: Vec<(usize, usize, usize)> = Vec::new();
+        for u in 0..first_end {
+            let b = if u + 1 < first_end { v[u + 1] } else { half };
+            if b >= v[u] + 1 + tau {
+                gaps.push((v[u], v[u] + 1, b - tau));
+            }
+        }
+        // Pairs (departure, later gap) walked one by one: quadratic in the visits of a
+        // busy node. Past a size the same counts come from one correlation by FFT.
+        let pairs: usize = first_deps
+            .iter()
+            .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 < a))
+            .sum();
+        let size = (2 * half + 2).next_power_of_two();
+        let by_fft = fft.unwrap_or(pairs > 4 * size * size.trailing_zeros() as usize);
+        if by_fft {
+            correlate_windows(&first_deps, &gaps, size, &mut diff);
+        } else {
+            for &a in &first_deps {
+                let from = gaps.partition_point(|g| g.0 < a);
+                for &(_, lo, hi) in &gaps[from..] {
+                    diff[lo - a] += 1;
+                    diff[hi + 1 - a] -= 1;
+                }
+            }
+        }
+        let mut node_best: Option<(usize, usize, usize)> = None; // (free, fit, d)
+        let mut running = 0isize;
+        running += diff[0];
+        // The departures that fit only shrink as d grows: a pointer, not a search.
+        let mut fit = first_deps.len();
+        for (d, &dd) in diff.iter().enumerate().take(half + 1).skip(1) {
+            running += dd;
+            // Departures a with a + d + tau - 1 <= half - 1.
+            let Some(limit) = half.checked_sub(tau + d) else {
+                break;
+            };
+            while fit > 0 && first_deps[fit - 1] > limit {
+                fit -= 1;
+            }
+            if fit == 0 {
+                break;
+            }
+            let free_count = running.max(0) as usize;
+            if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+                node_best = Some((free_count, fit, d));
+            }
+        }
+        let Some((free_count, fit, d)) = node_best else {
+            continue;
+        };
+        // Measure on the second half.
+        let mut attempts = 0;
+        let mut successes = 0;
+        for &a in deps.iter().filter(|&&a| a >= half) {
+            let s = a + d;
+            if s + tau > k_len {
+                continue;
+            }
+            attempts += 1;
+            successes += usize::from(free(v, s, tau));
+        }
+        let attack = Attack {
+            index: i,
+            label: instance.labels.get(i).cloned().unwrap_or_default(),
+            tau_seconds: fraction * period,
+            tau_steps: tau,
+            delay_steps: d,
+            delay_seconds: d as f64 * c,
+            estimated: est.chance(free_count, fit),
+            samples: fit,
+            free_windows: free_count,
+            attempts,
+            successes,
+            success_rate: if attempts == 0 {
+                0.0
+            } else {
+                successes as f64 / attempts as f64
+            },
+        };
+        if best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+            best = Some((free_count, fit, per_node.len()));
+        }
+        per_node.push(attack);
+    }
+    let target = best.map(|(_, _, p)| per_node[p].clone());
+    Intruder {
+        tau_fraction: fraction,
+        learn_steps: half,
+        success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+        attempts: target.as_ref().map_or(0, |t| t.attempts),
+        successes: target.as_ref().map_or(0, |t| t.successes),
+        target,
+        per_node,
+    }
+}
+
+/// The difference array of the free-window counts by one correlation: `diff[x]` =
+/// Σ over departures a of (#window intervals starting at a + x − #ending at a + x − 1),
+/// i.e. the correlation of the departures with +1 at every `lo` and −1 at every `hi + 1`.
+/// Pairs whose gap lies before the departure give two lags ≤ 0 that cancel, so all pairs
+/// may be counted. Exact: the counts are integers far below 2^52 and the rounding error
+/// of the FFT far below 1/2.
+fn correlate_windows(
+    deps: &[usize],
+    gaps: &[(usize, usize, usize)],
+    size: usize,
+    diff: &mut [isize],
+) {
+    // Both real signals in one complex FFT: z = w + i·D.
+    let mut re = vec![0.0f64; size];
+    let mut im = vec![0.0f64; size];
+    for &(_, lo, hi) in gaps {
+        re[lo] += 1.0;
+        re[hi + 1] -= 1.0;
+    }
+    for &a in deps {
+        im[a] += 1.0;
+    }
+    fft(&mut re, &mut im, false);
+    // W = (Z[k] + conj Z[-k]) / 2, D^ = (Z[k] - conj Z[-k]) / 2i; P = conj(D^) · W.
+    let mut pr = vec![0.0f64; size];
+    let mut pi = vec![0.0f64; size];
+    for k in 0..size {
+        let nk = (size - k) % size;
+        let (zr, zi, yr, yi) = (re[k], im[k], re[nk], -im[nk]);
+        let (wr, wi) = ((zr + yr) / 2.0, (zi + yi) / 2.0);
+        let (dr, di) = ((zi - yi) / 2.0, (zr - yr) / 2.0); // conj(D^)
+        pr[k] = dr * wr - di * wi;
+        pi[k] = dr * wi + di * wr;
+    }
+    fft(&mut pr, &mut pi, true);
+    let n = size as f64;
+    for (x, d) in diff.iter_mut().enumerate().skip(1) {
+        *d = (pr[x] / n).round() as isize;
+    }
+}
+
+/// In-place iterative radix-2 FFT, `re.len()` a power of two; the inverse is unscaled.
+/// Every root is computed directly (no running products) to keep the error small.
+fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
+    let n = re.len();
+    let mut j = 0usize;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let sign = if inverse { 1.0 } else { -1.0 };
+    let (wr, wi): (Vec<f64>, Vec<f64>) = (0..n / 2)
+        .map(|k| {
+            let ang = sign * 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            (ang.cos(), ang.sin())
+        })
+        .unzip();
+    let mut len = 2;
+    while len <= n {
+        let step = n / len;
+        let h = len / 2;
+        for start in (0..n).step_by(len) {
+            for k in 0..h {
+                let (cr, ci) = (wr[k * step], wi[k * step]);
+                let (a, b) = (start + k, start + k + h);
+                let xr = re[b] * cr - im[b] * ci;
+                let xi = re[b] * ci + im[b] * cr;
+                re[b] = re[a] - xr;
+                im[b] = im[a] - xi;
+                re[a] += xr;
+                im[a] += xi;
+            }
+        }
+        len <<= 1;
+    }
+}
+
+/// The first form of [`intrude`], one walk over every later gap per departure and a
+/// binary search per delay: the oracle of the faster one.
+#[cfg(test)]
+fn intrude_reference(
+    instance: &Instance,
+    visits: &[Vec<usize>],
+    k_len: usize,
+    fraction: f64,
+    est: Estimate,
+) -> Intruder {
     let c = instance.step_seconds;
     let half = k_len / 2;
     let mut per_node = Vec::new();
@@ -1027,6 +1256,42 @@ mod tests {
                 .count();
         }
         assert!(telling > 20, "{telling}");
+    }
+
+    #[test]
+    fn intruder_equals_its_first_form() {
+        let mut seed = 4242u64;
+        for case in 0..300 {
+            let k = 2 + (lcg(&mut seed) % 300) as usize;
+            let m = 1 + (case % 4);
+            // Few distinct nodes for dense visits, many for sparse ones.
+            let alpha = [4, 9, 30][case % 3];
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| (0..k).map(|_| (lcg(&mut seed) % alpha) as u32).collect())
+                .collect();
+            let periods = vec![5.0 + (case % 11) as f64 * 5.0, 20.0, 60.0];
+            let inst = line(k, periods, vec![0; m]);
+            let plan = Plan::new(paths);
+            let visits = visit_steps(3, &plan, k);
+            for f in [0.1, 0.25, 0.5, 1.0] {
+                for est in [Estimate::Laplace, Estimate::PlugIn] {
+                    let want = intrude_reference(&inst, &visits, k, f, est);
+                    assert_eq!(
+                        intrude(&inst, &visits, k, f, est),
+                        want,
+                        "case {case} f {f}"
+                    );
+                    // Both ways of counting, whatever the cost rule picks.
+                    for fft in [false, true] {
+                        assert_eq!(
+                            intrude_with(&inst, &visits, k, f, est, Some(fft)),
+                            want,
+                            "case {case} f {f} fft {fft}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
