@@ -3,7 +3,7 @@
 //! every failure ends as one line on stderr, `omaco: error: <message>`, with exit code 2.
 
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Error, anyhow};
@@ -108,6 +108,9 @@ fn read_failure(path: &str, e: &io::Error, what: &str) -> Error {
         io::ErrorKind::IsADirectory => anyhow!("{path}: is a directory, expected a {what}"),
         io::ErrorKind::PermissionDenied => anyhow!("{path}: permission denied"),
         io::ErrorKind::InvalidData => anyhow!("{path}: not a text file (expected a {what})"),
+        // A FIFO, a device, a socket (never read: it could block or never end).
+        io::ErrorKind::InvalidInput => anyhow!("{path}: {e} (expected a {what})"),
+        io::ErrorKind::FileTooLarge => anyhow!("{path}: {e} for a {what}"),
         _ => anyhow!("{path}: cannot read the {what}: {e}"),
     }
 }
@@ -215,23 +218,59 @@ pub fn figure(e: omaco_repro::figures::FigureError) -> Error {
 /// A file or folder could not be written.
 pub fn write(path: &Path, e: &io::Error) -> Error {
     let p = path.display();
+    let folder = folder_of(path);
     match e.kind() {
-        io::ErrorKind::NotFound => {
-            let folder = path
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .map(|d| d.display().to_string())
-                .unwrap_or_else(|| ".".into());
-            anyhow!("cannot write {p}: folder {folder} does not exist")
-        }
+        io::ErrorKind::NotFound if !folder.is_dir() => match missing_folder(&folder) {
+            Some(why) => anyhow!("cannot write {p}: {why}"),
+            None => anyhow!("cannot write {p}: folder {} does not exist", folder.display()),
+        },
+        // The folder is there but refuses new names: /proc and other virtual file systems.
+        io::ErrorKind::NotFound => anyhow!(
+            "cannot write {p}: folder {} does not accept new files (a virtual file system?)",
+            folder.display()
+        ),
+        io::ErrorKind::NotADirectory => match missing_folder(&folder) {
+            Some(why) => anyhow!("cannot write {p}: {why}"),
+            None => anyhow!("cannot write {p}: a part of the path is a file, not a folder"),
+        },
         io::ErrorKind::PermissionDenied => anyhow!("cannot write {p}: permission denied"),
+        io::ErrorKind::ReadOnlyFilesystem => {
+            anyhow!("cannot write {p}: {} is on a read-only file system", folder.display())
+        }
         io::ErrorKind::IsADirectory => anyhow!("cannot write {p}: it is a directory"),
+        io::ErrorKind::InvalidInput => anyhow!("cannot write {p}: {e}"),
         _ => anyhow!("cannot write {p}: {e}"),
     }
 }
 
-/// Checks, before any work, that `path` can be a file to write: not a folder, and in a
-/// folder that exists.
+/// The folder a file `path` would be created in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// Why `folder` cannot hold files: the first part of it that is a file, or the first that
+/// is missing. `None` if it is a folder.
+fn missing_folder(folder: &Path) -> Option<String> {
+    let mut so_far = PathBuf::new();
+    for part in folder.components() {
+        so_far.push(part);
+        match std::fs::metadata(&so_far) {
+            Ok(m) if m.is_dir() => continue,
+            Ok(_) => return Some(format!("{} is a file, not a folder", so_far.display())),
+            Err(_) => return Some(format!("folder {} does not exist", so_far.display())),
+        }
+    }
+    None
+}
+
+/// Checks, before any work, that `path` can be a file to write: not a folder, not a
+/// special file (a FIFO, a device, `/dev/stdout`), and in a folder that exists and takes
+/// new files (a probe file is created and removed, so that a read-only mount fails now
+/// rather than after the search). Registers the folder for the removal of temporary files
+/// on SIGINT/SIGTERM.
 pub fn writable_file(path: &Path, flag: &str) -> Result<(), Error> {
     if path.is_dir() {
         return Err(anyhow!(
@@ -242,16 +281,48 @@ pub fn writable_file(path: &Path, flag: &str) -> Result<(), Error> {
     if path.file_name().is_none() {
         return Err(anyhow!("{flag} {}: not a file name", path.display()));
     }
-    if let Some(parent) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && !parent.is_dir()
-    {
-        return Err(anyhow!(
-            "{flag} {}: folder {} does not exist",
-            path.display(),
-            parent.display()
-        ));
+    if let Err(e) = omaco_model::planfile::check_output(path) {
+        return Err(anyhow!("{flag} {}: {e}", path.display()));
     }
+    let folder = folder_of(path);
+    if let Some(why) = missing_folder(&folder) {
+        return Err(anyhow!("{flag} {}: {why}", path.display()));
+    }
+    writable_folder(&folder).map_err(|why| anyhow!("{flag} {}: {why}", path.display()))?;
+    crate::cleanup::watch(&folder);
     Ok(())
+}
+
+/// Creates and removes a probe file in `folder` (with O_EXCL: nothing existing is
+/// touched); says why not if it cannot.
+pub fn writable_folder(folder: &Path) -> Result<(), String> {
+    let probe = folder.join(format!(".omaco-probe-{}.tmp", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(f) => {
+            drop(f);
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => {
+            let f = folder.display();
+            Err(match e.kind() {
+                io::ErrorKind::ReadOnlyFilesystem => {
+                    format!("folder {f} is on a read-only file system")
+                }
+                io::ErrorKind::PermissionDenied => {
+                    format!("no file can be created in folder {f} (permission denied)")
+                }
+                io::ErrorKind::NotFound => {
+                    format!("folder {f} does not accept new files (a virtual file system?)")
+                }
+                _ => format!("no file can be created in folder {f}: {e}"),
+            })
+        }
+    }
 }
 
 #[cfg(test)]

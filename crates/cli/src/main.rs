@@ -2,10 +2,12 @@
 //! plans (user guide: `docs/cli.md`).
 //!
 //! Exit codes: 0 success; 1 `verify` found violations or claims that do not hold; 2 bad
-//! input of any kind (one line on stderr, `omaco: error: ...`). Library errors become
+//! input of any kind (one line on stderr, `omaco: error: ...`); 130 / 143 interrupted by
+//! SIGINT / SIGTERM (temporary files removed, outputs untouched). Library errors become
 //! messages in one place, [`errors`].
 
 mod args;
+mod cleanup;
 mod cmd_compare;
 mod cmd_evaluate;
 mod cmd_export;
@@ -24,6 +26,7 @@ use args::{Cli, Command};
 
 fn main() -> ExitCode {
     errors::install_panic_hook();
+    cleanup::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return errors::clap_exit(e),

@@ -9,14 +9,16 @@
 //!   `max(1, round(d / δ))` equal segments, with a compact CSR [`Adjacency`] for hot loops
 //!   and, for each task node, its task neighbours as [`Arc`]s.
 //! - [`patrolling_sim`]: reader of patrolling_sim `.graph` maps.
+//! - [`input`]: reading input files safely (regular files only, with a size limit).
 //!
 //! This crate knows nothing of UAVs, periods or time.
 
 mod discretise;
 mod error;
+pub mod input;
 pub mod patrolling_sim;
 mod topology;
 
 pub use discretise::{Adjacency, Arc, DiscreteEdge, Discretised, segment_count};
-pub use error::Error;
+pub use error::{Error, number};
 pub use topology::{Edge, EdgeInput, Node, Topology, euclid};

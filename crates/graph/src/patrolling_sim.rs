@@ -13,7 +13,7 @@ use crate::{EdgeInput, Error, Node, Topology};
 /// Reads and validates a `.graph` file; `scale` multiplies every length (indoor maps are
 /// small for UAVs).
 pub fn read(path: &Path, scale: f64) -> Result<Topology, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::MapFile {
+    let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| Error::MapFile {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
@@ -80,6 +80,13 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
             }
             if to == id || !mine.insert(to) {
                 continue; // a loop or the same neighbour twice from one end: nothing new
+            }
+            if !(cost.is_finite() && cost > 0.0) {
+                return Err(fail(format!(
+                    "vertex {id}: the edge to vertex {to} has cost {}; a cost must be finite \
+                     and > 0",
+                    crate::number(cost)
+                )));
             }
             let key = (id.min(to), id.max(to));
             let entry = costs.entry(key).or_insert((0.0, 0, ()));

@@ -448,7 +448,7 @@ impl PlanFile {
 
     pub fn read(path: &Path) -> Result<Self, PlanFileError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PlanFileError::Io {
+        let text = omaco_graph::input::read_text(path, MAX_PLAN_BYTES).map_err(|source| PlanFileError::Io {
             path: name.clone(),
             source,
         })?;
@@ -469,7 +469,16 @@ impl PlanFile {
     }
 }
 
+/// Plan files larger than this are refused when read (M × K = 10⁷ entries is ~160 MB).
+pub const MAX_PLAN_BYTES: u64 = 256 * 1024 * 1024;
+
 /// Writes `bytes` to a temporary file in the target's folder and renames it over `path`.
+///
+/// Only a regular file (or a link to one, which the rename replaces, not follows) or a new
+/// name is written: a FIFO, a device (`/dev/null`, `/dev/stdout`) or a socket at `path` is
+/// refused with `InvalidInput` and left alone. The temporary file is created with O_EXCL and
+/// O_NOFOLLOW, so a file or link planted at its name is never opened, truncated or followed;
+/// it is named [`temp_prefix`]`N.tmp`, so that a signal handler can find and remove it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let dir = match path.parent() {
@@ -482,19 +491,77 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
             "not a file name",
         ));
     }
+    check_output(path)?;
     // A short name of its own, so that a target name near the length limit still works.
-    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(".omaco-{}-{n}.tmp", std::process::id()));
+    let mut attempt = 0;
+    let (tmp, mut f) = loop {
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(format!("{}{n}.tmp", temp_prefix()));
+        match create_exclusive(&tmp) {
+            Ok(f) => break (tmp, f),
+            // Someone else's file (or a planted link) has this name: never touch it.
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
+                attempt += 1;
+            }
+            Err(e) => return Err(e),
+        }
+    };
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        drop(f);
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// The start of the names of this process's temporary files: `.omaco-<pid>-`.
+pub fn temp_prefix() -> String {
+    format!(".omaco-{}-", std::process::id())
+}
+
+/// Refuses an existing `path` that is not a regular file (following links: a link to a
+/// FIFO is as bad as the FIFO). A missing `path` is fine: it will be created.
+pub fn check_output(path: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => Ok(()),
+        Ok(m) if m.is_dir() => Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a directory",
+        )),
+        Ok(m) => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "is {}, not a regular file; it is left alone",
+                omaco_graph::input::kind_of(&m)
+            ),
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e),
+    }
+}
+
+#[cfg(unix)]
+fn create_exclusive(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    // create_new is O_CREAT | O_EXCL, which already fails on a link; O_NOFOLLOW says so
+    // twice, on purpose.
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_CLOEXEC)
+        .open(path)
+}
+
+#[cfg(not(unix))]
+fn create_exclusive(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
 }
 
 #[cfg(test)]
@@ -568,6 +635,36 @@ mod tests {
         f.edges = vec![[0, 3], [3, 1], [3, 2]];
         let err = f.instance("t").unwrap_err().to_string();
         assert!(err.contains("virtual node with 3 neighbours"), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_planted_link_is_never_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim");
+        std::fs::write(&victim, b"precious").unwrap();
+        // Plant links at the next temporary names this process would use.
+        for n in 0..2000 {
+            let name = dir.path().join(format!("{}{n}.tmp", temp_prefix()));
+            std::os::unix::fs::symlink(&victim, name).unwrap();
+        }
+        let target = dir.path().join("plan.json");
+        // Either it finds a free name past the links or it gives up; the victim is intact.
+        match write_atomic(&target, b"new") {
+            Ok(()) => assert_eq!(std::fs::read(&target).unwrap(), b"new"),
+            Err(e) => assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists),
+        }
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+        assert!(std::fs::symlink_metadata(&target).is_err() || target.is_file());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn special_files_are_not_replaced() {
+        let e = write_atomic(Path::new("/dev/null"), b"x").unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput);
+        assert!(e.to_string().contains("character device"), "{e}");
+        assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
     }
 
     #[test]

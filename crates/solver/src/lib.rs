@@ -14,6 +14,7 @@
 //! stream derived from (seed, iteration, ant) ([`rng::stream`]), so a result does not
 //! depend on the number of threads. This crate does no I/O.
 
+pub mod budget;
 pub mod colony;
 pub mod planners;
 pub mod rng;

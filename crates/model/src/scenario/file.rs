@@ -21,7 +21,7 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
-use omaco_graph::{EdgeInput, Node, Topology, euclid, segment_count};
+use omaco_graph::{EdgeInput, Node, Topology, euclid, number, segment_count};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
@@ -37,6 +37,22 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// The most virtual nodes the discretisation of a scenario may create (δ too small for the
 /// site is refused rather than exhausting memory).
 pub const MAX_VIRTUAL_NODES: u64 = 20_000_000;
+
+/// Shortest step c = δ / v, period and horizon the model computes with, seconds: below,
+/// ratios such as waiting time over period overflow once squared and summed.
+pub const MIN_SECONDS: f64 = 1e-6;
+/// Longest step, period and horizon c · K, seconds (~30,000 years): beyond, squared
+/// waiting times summed over the horizon overflow.
+pub const MAX_SECONDS: f64 = 1e12;
+/// Largest |x|, |y| of a node, metres: distances between any two stay finite (and far
+/// beyond any site on Earth).
+pub const MAX_COORDINATE: f64 = 1e15;
+/// The most ants `solver.ants` (or `--ants`) may ask for: each ant holds a whole joint
+/// plan, all allocated up front (the paper uses 15).
+pub const MAX_ANTS: usize = 10_000;
+/// The most iterations `solver.iterations` (or `--iterations`) may ask for: at a
+/// microsecond each, more would run for over a quarter of an hour on any scenario.
+pub const MAX_ITERATIONS: usize = 1_000_000_000;
 
 /// The most edges `edges = "complete"` may create (about 1400 nodes).
 pub const MAX_EDGES: u64 = 1_000_000;
@@ -108,13 +124,14 @@ pub enum ScenarioError {
     MissingKey { at: Location },
     #[error("{at}name must not be empty")]
     EmptyName { at: Location },
-    #[error("{at}segment_length must be finite and > 0, found {value}")]
+    #[error("{at}segment_length must be finite and > 0, found {}", number(*.value))]
     BadSegmentLength { at: Location, value: f64 },
-    #[error("{at}speed must be finite and > 0, found {value}")]
+    #[error("{at}speed must be finite and > 0, found {}", number(*.value))]
     BadSpeed { at: Location, value: f64 },
     #[error(
-        "{at}segment length {segment_length} m cuts the edges into {virtual_nodes} virtual \
-         nodes, more than {MAX_VIRTUAL_NODES}; use a larger segment_length"
+        "{at}segment length {} m cuts the edges into {virtual_nodes} virtual \
+         nodes, more than {MAX_VIRTUAL_NODES}; use a larger segment_length",
+        number(*.segment_length)
     )]
     TooFine {
         at: Location,
@@ -131,9 +148,9 @@ pub enum ScenarioError {
         id: String,
         first: String,
     },
-    #[error("{at}coordinate must be finite, found {value}")]
+    #[error("{at}coordinate must be finite, found {}", number(*.value))]
     NonFiniteCoordinate { at: Location, value: f64 },
-    #[error("{at}period must be > 0 and finite, found {value}")]
+    #[error("{at}period must be > 0 and finite, found {}", number(*.value))]
     BadPeriod { at: Location, value: f64 },
     #[error("{at}uavs must be >= 1, found {value}")]
     NoUavs { at: Location, value: i64 },
@@ -191,7 +208,7 @@ pub enum ScenarioError {
         distance: u64,
         needed: u64,
     },
-    #[error("{at}weight must be in [0, 1], found {value}")]
+    #[error("{at}weight must be in [0, 1], found {}", number(*.value))]
     BadWeight { at: Location, value: f64 },
     #[error("{at}reading must be \"paper\" or \"with-tail\", found {value:?}")]
     BadReading { at: Location, value: String },
@@ -214,7 +231,7 @@ pub enum ScenarioError {
         /// Index of the first listing.
         first: usize,
     },
-    #[error("{at}edge length must be finite and > 0, found {value}")]
+    #[error("{at}edge length must be finite and > 0, found {}", number(*.value))]
     BadEdgeLength { at: Location, value: f64 },
     #[error(
         "{at}nodes {a:?} and {b:?} are at the same position, so their straight edge has length \
@@ -229,6 +246,10 @@ pub enum ScenarioError {
     },
     #[error("{at}{message}")]
     BadSolver { at: Location, message: String },
+    /// A value that is valid alone but makes a derived quantity (the step c = δ / v, the
+    /// horizon in seconds, a distance) unrepresentable or meaningless.
+    #[error("{at}{message}")]
+    BadValue { at: Location, message: String },
     /// A topology error with no better mapping (kept for errors added to omaco-graph later).
     #[error("{at}{source}")]
     Graph {
@@ -278,6 +299,7 @@ impl ScenarioError {
             | CoincidentNodes { at, .. }
             | NotConnected { at, .. }
             | BadSolver { at, .. }
+            | BadValue { at, .. }
             | Graph { at, .. } => Some(at),
         }
     }
@@ -527,6 +549,27 @@ fn key_path_at(text: &str, offset: usize) -> Option<String> {
     let mut best: Option<(usize, usize, String)> = None;
     walk_table(root.get_ref(), "", 0, offset, &mut best);
     best.map(|(_, _, path)| path)
+}
+
+/// The 1-based line of the value of `key` (a dotted path of tables, `solver.iterations`)
+/// in the TOML `text`, for messages about values checked after reading (a planner name, a
+/// run too long for its `[solver]` settings).
+pub fn key_line(text: &str, key: &str) -> Option<usize> {
+    let root = DeTable::parse(text).ok()?;
+    let mut table = root.get_ref();
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let (_, value) = table.iter().find(|(k, _)| &**k.get_ref() == *part)?;
+        if i + 1 == parts.len() {
+            let src = Source { file: "", text };
+            return Some(src.line(value.span().start));
+        }
+        match value.get_ref() {
+            DeValue::Table(t) => table = t,
+            _ => return None,
+        }
+    }
+    None
 }
 
 fn covers(span: &Range<usize>, offset: usize) -> bool {
@@ -880,12 +923,35 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
                     value: *value.get_ref(),
                 });
             }
+            if value.get_ref().abs() > MAX_COORDINATE {
+                return Err(ScenarioError::BadValue {
+                    at: src.spanned(format!("nodes[{i}].{axis}"), value),
+                    message: format!(
+                        "coordinate {} m is too far out: distances would overflow; \
+                         coordinates must be within ±{} m",
+                        number(*value.get_ref()),
+                        number(MAX_COORDINATE)
+                    ),
+                });
+            }
         }
         let period = *node.period.get_ref();
         if !check_positive(period) {
             return Err(ScenarioError::BadPeriod {
                 at: src.spanned(format!("nodes[{i}].period"), &node.period),
                 value: period,
+            });
+        }
+        if !(MIN_SECONDS..=MAX_SECONDS).contains(&period) {
+            return Err(ScenarioError::BadValue {
+                at: src.spanned(format!("nodes[{i}].period"), &node.period),
+                message: format!(
+                    "period {} s is out of the range the costs can be computed in, \
+                     [{}, {}] s",
+                    number(period),
+                    number(MIN_SECONDS),
+                    number(MAX_SECONDS)
+                ),
             });
         }
         nodes.push(Node {
@@ -974,6 +1040,30 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
             });
         }
     };
+
+    // c = δ / v and the horizon c · K in seconds: each value may be fine alone and the
+    // derived one inf, 0 or subnormal (speed = 5e-324), which no plan file can hold.
+    let step = segment_length / speed;
+    if !(MIN_SECONDS..=MAX_SECONDS).contains(&step) || !(step * steps as f64 <= MAX_SECONDS) {
+        // Blame the more extreme of the two (the farther from 1 on a log scale).
+        let (key, value) = if speed.ln().abs() > segment_length.ln().abs() {
+            ("world.speed", &world.speed)
+        } else {
+            ("world.segment_length", &world.segment_length)
+        };
+        return Err(ScenarioError::BadValue {
+            at: src.spanned(key, value),
+            message: format!(
+                "segment_length / speed = {} s per step (horizon {} s); a step must last \
+                 between {} and {} s and the horizon at most {} s",
+                number(step),
+                number(step * steps as f64),
+                number(MIN_SECONDS),
+                number(MAX_SECONDS),
+                number(MAX_SECONDS)
+            ),
+        });
+    }
 
     // [cost]
     let mut cost = CostSettings::default();
@@ -1164,10 +1254,18 @@ fn map_topology_error(
                 at.key.push_str(".length");
                 ScenarioError::BadEdgeLength { at, value: length }
             }
-            None => ScenarioError::CoincidentNodes {
+            None if length == 0.0 => ScenarioError::CoincidentNodes {
                 at: edge_at(index),
                 a,
                 b,
+            },
+            None => ScenarioError::BadValue {
+                at: edge_at(index),
+                message: format!(
+                    "the straight edge between nodes {a:?} and {b:?} has length {}: the nodes \
+                     are too far apart to measure; bring them closer or give the edge a length",
+                    number(length)
+                ),
             },
         },
         G::NotConnected { from, unreachable } => ScenarioError::NotConnected {
@@ -1200,7 +1298,15 @@ fn convert_solver(src: &Source<'_>, raw: &RawSolver) -> Result<SolverTable, Scen
         ("iterations", &raw.iterations, &mut table.iterations),
     ] {
         if let Some(v) = value {
+            let most = if key == "ants" { MAX_ANTS } else { MAX_ITERATIONS };
             match usize::try_from(*v.get_ref()) {
+                Ok(n) if n > most => {
+                    return Err(bad(
+                        key,
+                        v.span(),
+                        format!("{key} = {n} is more than {most}"),
+                    ));
+                }
                 Ok(n) if n >= 1 => *slot = Some(n),
                 _ => {
                     return Err(bad(
@@ -1294,10 +1400,11 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: file.clone(),
-            source,
-        })?;
+        let text = omaco_graph::input::read_text(path, omaco_graph::input::MAX_TEXT_BYTES)
+            .map_err(|source| ScenarioError::Io {
+                path: file.clone(),
+                source,
+            })?;
         Scenario::from_toml_str(&text, &file)
     }
 

@@ -47,10 +47,11 @@ pub fn from_patrolling_sim(
     steps: usize,
 ) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        path: file.clone(),
-        source,
-    })?;
+    let text = omaco_graph::input::read_text(path, omaco_graph::input::MAX_TEXT_BYTES)
+        .map_err(|source| ScenarioError::Io {
+            path: file.clone(),
+            source,
+        })?;
     from_patrolling_sim_str(&text, &file, scale, periods, uavs, steps)
 }
 

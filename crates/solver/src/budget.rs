@@ -1,0 +1,367 @@
+//! How much work and memory a planner run will take, estimated before it starts, so that a
+//! run a laptop cannot finish in minutes is refused up front rather than left running (or
+//! aborted by the allocator hours later).
+//!
+//! The estimate is a pure function of the problem's sizes (K, M, |V'|, edges, arcs, the
+//! degrees of the task nodes) and the planner's recorded parameters (`ants` × `iterations`,
+//! or `rollouts`; the pheromone `layout`). It is meant to be right within a small factor,
+//! not exact: the limits it is compared with are an order of magnitude away from the runs
+//! people do.
+//!
+//! Model of one construction (one ant, or one rollout):
+//! - every UAV step costs [`NS_PER_UAV_STEP`] (moving, evaluating the visits);
+//! - a UAV decides at every arrival at a task node, about K·M / s̄ times, s̄ the mean
+//!   number of segments of an edge;
+//! - a decision scores the arcs of its node, on average Σd² / Σd of them (a walk stands on
+//!   a node about as often as its degree d), and checking a candidate against the other
+//!   UAVs costs [`NS_PER_CANDIDATE_UAV`] per UAV.
+//!
+//! A colony iteration also refreshes τ^α η^β over every layer: [`NS_PER_LAYER_ARC`] per
+//! arc and layer. Memory: the pheromone (per-UAV layers hold M × (3 × edges + arcs) f64s —
+//! what aborted a 300 × 300 grid with 1,000 UAVs), one builder per parallel slot (its M × K
+//! path and per-node tables), the best plan, and the plan file written afterwards.
+//!
+//! Calibration (a debug-profile build with dependencies at opt-level 2, one core of the
+//! 2-core development machine, December 2026): the constants below were fitted to the wall
+//! time of single-thread runs of `omaco` (15 ants × 10 iterations) on the built-in
+//! `paper-complete-10`, a 30 × 30 grid with 30 UAVs and a 200-leaf star with 20 UAVs, and
+//! of `random` on the same grid; each estimate came out within a factor of 3 of the
+//! measured time. A release build is faster, so the estimate errs on the safe side.
+
+use omaco_model::Problem;
+use serde_json::{Map, Value};
+
+/// Nanoseconds per UAV and step of one construction.
+pub const NS_PER_UAV_STEP: f64 = 20.0;
+/// Nanoseconds per candidate arc of a decision and per UAV it is checked against.
+pub const NS_PER_CANDIDATE_UAV: f64 = 2.0;
+/// Nanoseconds per candidate arc of a decision, on top of the per-UAV checks.
+pub const NS_PER_CANDIDATE: f64 = 30.0;
+/// Nanoseconds per arc and pheromone layer of a colony iteration (refresh and deposit).
+pub const NS_PER_LAYER_ARC: f64 = 6.0;
+
+/// Default limit on the estimated wall time, seconds (ten minutes).
+pub const DEFAULT_MAX_SECONDS: f64 = 600.0;
+/// Default limit on the estimated peak memory, bytes (4 GiB).
+pub const DEFAULT_MAX_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Rollouts of the non-colony planners run this many at a time (`planners::run_rollouts`).
+const ROLLOUT_SLOTS: f64 = 32.0;
+
+/// The sizes a run's cost depends on, all as f64 so that absurd inputs (10¹² rollouts)
+/// never overflow.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Work {
+    /// K.
+    pub horizon: f64,
+    /// M.
+    pub uavs: f64,
+    /// |V'|.
+    pub nodes: f64,
+    pub edges: f64,
+    pub arcs: f64,
+    /// Mean segments per edge (steps between two decisions of a UAV).
+    pub mean_segments: f64,
+    /// Mean number of candidates of a decision, Σd² / Σd over the task nodes.
+    pub candidates: f64,
+    /// Constructions in all: ants × iterations, or rollouts.
+    pub constructions: f64,
+    /// Colony iterations (0 for rollout planners).
+    pub iterations: f64,
+    /// Builders held at once (ants, or up to 32 rollouts).
+    pub slots: f64,
+    /// Pheromone layers (M per-UAV, 1 shared, 0 without pheromone).
+    pub layers: f64,
+}
+
+impl Work {
+    /// The work of `planner` (by its recorded parameters) on `problem`, run once.
+    pub fn of(problem: &Problem, params: &Map<String, Value>) -> Work {
+        let g = &problem.graph;
+        let inst = &problem.instance;
+        let num = |key: &str| params.get(key).and_then(Value::as_f64);
+        let uavs = inst.uav_count() as f64;
+        let (constructions, iterations, slots, layers) = match (num("ants"), num("iterations")) {
+            (Some(ants), Some(iterations)) => {
+                let layers = match params.get("layout").and_then(Value::as_str) {
+                    Some("shared") => 1.0,
+                    _ => uavs,
+                };
+                (ants * iterations, iterations, ants, layers)
+            }
+            _ => {
+                let r = num("rollouts").unwrap_or(1.0);
+                (r, 0.0, r.min(ROLLOUT_SLOTS), 0.0)
+            }
+        };
+        let edges = g.edges();
+        let segments: f64 = edges.iter().map(|e| f64::from(e.segments)).sum();
+        let (mut sum_d, mut sum_d2) = (0.0, 0.0);
+        for i in 0..g.task_count() as u32 {
+            let d = g.arcs(i).len() as f64;
+            sum_d += d;
+            sum_d2 += d * d;
+        }
+        Work {
+            horizon: inst.horizon as f64,
+            uavs,
+            nodes: g.node_count() as f64,
+            edges: edges.len() as f64,
+            arcs: g.arc_count() as f64,
+            mean_segments: if edges.is_empty() {
+                1.0
+            } else {
+                (segments / edges.len() as f64).max(1.0)
+            },
+            candidates: if sum_d > 0.0 { sum_d2 / sum_d } else { 0.0 },
+            constructions,
+            iterations,
+            slots,
+            layers,
+        }
+    }
+
+    /// This work done `runs` times (the seeds of a comparison), each run alone.
+    pub fn times(self, runs: f64) -> Work {
+        Work {
+            constructions: self.constructions * runs,
+            iterations: self.iterations * runs,
+            ..self
+        }
+    }
+}
+
+/// Estimated cost of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// CPU seconds on one core.
+    pub cpu_seconds: f64,
+    /// Units of work that can run at once (ants, rollouts in a chunk, runs).
+    pub parallel: f64,
+    /// Peak bytes held at once.
+    pub bytes: f64,
+}
+
+impl Estimate {
+    /// Wall seconds on `threads` threads (no better than the parallel width allows).
+    pub fn seconds(&self, threads: usize) -> f64 {
+        self.cpu_seconds / (threads.max(1) as f64).min(self.parallel.max(1.0))
+    }
+
+    /// Why this run is over `limits` on `threads` threads, in words, or `None`.
+    pub fn over(&self, limits: &Limits, threads: usize) -> Option<String> {
+        let secs = self.seconds(threads);
+        let mut why = Vec::new();
+        if !(secs <= limits.seconds) {
+            why.push(format!(
+                "about {} of computing on {threads} thread(s) (limit {})",
+                duration(secs),
+                duration(limits.seconds)
+            ));
+        }
+        if !(self.bytes <= limits.bytes) {
+            why.push(format!(
+                "about {} of memory (limit {})",
+                bytes(self.bytes),
+                bytes(limits.bytes)
+            ));
+        }
+        (!why.is_empty()).then(|| why.join(" and "))
+    }
+}
+
+/// The most a run may be estimated to take before it is refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub seconds: f64,
+    pub bytes: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            seconds: DEFAULT_MAX_SECONDS,
+            bytes: DEFAULT_MAX_BYTES,
+        }
+    }
+}
+
+/// The estimate of `work` (see the module docs for the model).
+pub fn estimate(work: &Work) -> Estimate {
+    let w = work;
+    let steps = w.horizon * w.uavs;
+    let decisions = steps / w.mean_segments;
+    let per_candidate = NS_PER_CANDIDATE + NS_PER_CANDIDATE_UAV * w.uavs;
+    let construction_ns = steps * NS_PER_UAV_STEP + decisions * w.candidates * per_candidate;
+    let iteration_ns = w.layers * w.arcs * NS_PER_LAYER_ARC;
+    let cpu_seconds = (w.constructions * construction_ns + w.iterations * iteration_ns) * 1e-9;
+
+    // A builder: its M × K path (u32), per-UAV and per-node tables.
+    let builder = 4.0 * steps + 64.0 * w.uavs + 48.0 * w.nodes + 16.0 * w.edges;
+    // Pheromone τ, τ^α and stamps per edge and layer, weights per arc and layer, plus η^β,
+    // the arc's edge and R_j's offset once.
+    let pheromone = 24.0 * w.layers * w.edges + 8.0 * w.layers * w.arcs + 20.0 * w.arcs;
+    // The best plan, the returned plan, and the plan file's text (pretty JSON, about 16
+    // bytes an entry) with its parsed value while it is written.
+    let plan = 4.0 * steps * 2.0 + 16.0 * steps + 8.0 * steps;
+    // The problem itself: positions, adjacency, arcs.
+    let problem = 40.0 * w.nodes + 48.0 * w.arcs + 32.0 * w.edges;
+    let bytes = w.slots * builder + pheromone + plan + problem;
+    Estimate {
+        cpu_seconds,
+        parallel: w.slots.max(1.0),
+        bytes,
+    }
+}
+
+/// Seconds in the largest unit that reads well: `40 s`, `12 min`, `3.5 h`, `2e9 years`.
+pub fn duration(secs: f64) -> String {
+    if !secs.is_finite() {
+        return "forever".into();
+    }
+    if secs < 60.0 {
+        format!("{secs:.0} s")
+    } else if secs < 3600.0 {
+        format!("{:.0} min", secs / 60.0)
+    } else if secs < 86400.0 * 2.0 {
+        format!("{:.1} h", secs / 3600.0)
+    } else if secs < 86400.0 * 365.0 {
+        format!("{:.0} days", secs / 86400.0)
+    } else {
+        let years = secs / (86400.0 * 365.0);
+        if years < 1e4 {
+            format!("{years:.0} years")
+        } else {
+            format!("{years:.1e} years")
+        }
+    }
+}
+
+/// Bytes in binary units: `512 MiB`, `2.7 GiB`, `3.1e6 TiB`.
+pub fn bytes(b: f64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = b;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if v >= 1e4 {
+        format!("{v:.1e} {}", UNITS[u])
+    } else if v >= 10.0 || u == 0 {
+        format!("{v:.0} {}", UNITS[u])
+    } else {
+        format!("{v:.1} {}", UNITS[u])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn work() -> Work {
+        // The paper's complete 10-node case: K = 500, M = 3, 45 edges of ~4 segments.
+        Work {
+            horizon: 500.0,
+            uavs: 3.0,
+            nodes: 10.0 + 45.0 * 3.0,
+            edges: 45.0,
+            arcs: 90.0,
+            mean_segments: 4.0,
+            candidates: 9.0,
+            constructions: 15.0 * 200.0,
+            iterations: 200.0,
+            slots: 15.0,
+            layers: 3.0,
+        }
+    }
+
+    #[test]
+    fn the_paper_case_is_well_within_the_limits() {
+        let e = estimate(&work());
+        assert!(e.cpu_seconds < 10.0, "{e:?}");
+        assert!(e.bytes < 64e6, "{e:?}");
+        assert_eq!(e.over(&Limits::default(), 1), None);
+    }
+
+    #[test]
+    fn work_grows_with_every_size() {
+        let base = estimate(&work());
+        let bigger = [
+            Work {
+                horizon: 5000.0,
+                ..work()
+            },
+            Work {
+                uavs: 30.0,
+                ..work()
+            },
+            Work {
+                constructions: 15.0 * 2000.0,
+                iterations: 2000.0,
+                ..work()
+            },
+            Work {
+                candidates: 90.0,
+                ..work()
+            },
+        ];
+        for w in bigger {
+            let e = estimate(&w);
+            assert!(e.cpu_seconds > 5.0 * base.cpu_seconds, "{w:?}: {e:?}");
+        }
+        let layered = estimate(&Work {
+            layers: 3000.0,
+            arcs: 1e6,
+            edges: 5e5,
+            ..work()
+        });
+        assert!(layered.bytes > 100.0 * base.bytes);
+    }
+
+    #[test]
+    fn absurd_effort_is_refused_and_says_why() {
+        // --rollouts 10^12: finite, astronomically over, and parallel threads don't save it.
+        let e = estimate(&Work {
+            constructions: 1e12,
+            iterations: 0.0,
+            slots: 32.0,
+            layers: 0.0,
+            ..work()
+        });
+        assert!(e.cpu_seconds.is_finite());
+        let why = e.over(&Limits::default(), 16).expect("over the limit");
+        assert!(why.contains("of computing on 16 thread(s)"), "{why}");
+        // Per-UAV pheromone for 1,000 UAVs on a 300 × 300 grid (~180,000 edges).
+        let e = estimate(&Work {
+            uavs: 1000.0,
+            layers: 1000.0,
+            edges: 179_400.0,
+            arcs: 358_800.0,
+            ..work()
+        });
+        let why = e.over(&Limits::default(), 1).expect("over the limit");
+        assert!(why.contains("of memory"), "{why}");
+        assert!(e.bytes > 2.87e9, "{e:?}");
+    }
+
+    #[test]
+    fn threads_help_only_as_far_as_the_parallel_width() {
+        let e = estimate(&work());
+        assert!((e.seconds(4) - e.cpu_seconds / 4.0).abs() < 1e-12);
+        assert!((e.seconds(64) - e.cpu_seconds / 15.0).abs() < 1e-12);
+        assert_eq!(e.seconds(0), e.cpu_seconds);
+    }
+
+    #[test]
+    fn units_read_well() {
+        assert_eq!(duration(40.0), "40 s");
+        assert_eq!(duration(720.0), "12 min");
+        assert_eq!(duration(3.0 * 3600.0), "3.0 h");
+        assert_eq!(duration(f64::INFINITY), "forever");
+        assert!(duration(1e20).ends_with("years"));
+        assert_eq!(bytes(512.0), "512 B");
+        assert_eq!(bytes(2.7 * 1024.0 * 1024.0 * 1024.0), "2.7 GiB");
+        assert_eq!(bytes(64.0 * 1024.0 * 1024.0), "64 MiB");
+    }
+}
