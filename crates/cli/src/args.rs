@@ -241,6 +241,9 @@ pub struct SolveArgs {
     /// No progress bar
     #[arg(short, long)]
     pub quiet: bool,
+    /// Run even when the estimate says it would take over 10 minutes or 4 GiB of memory
+    #[arg(long)]
+    pub allow_long: bool,
 }
 
 #[derive(Debug, Args)]
@@ -306,6 +309,9 @@ pub struct CompareArgs {
     /// No progress bar
     #[arg(short, long)]
     pub quiet: bool,
+    /// Run even when the estimate says it would take over 10 minutes or 4 GiB of memory
+    #[arg(long)]
+    pub allow_long: bool,
 }
 
 #[derive(Debug, Args)]

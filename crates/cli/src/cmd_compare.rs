@@ -36,6 +36,17 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
             &loaded.source,
         )?);
     }
+    let threads = common::threads(a.threads)?;
+    let refs: Vec<&dyn Planner> = planners.iter().map(|p| p.as_ref()).collect();
+    common::check_budget(
+        &loaded,
+        &problem,
+        &refs,
+        effort,
+        a.seeds,
+        threads,
+        a.allow_long,
+    )?;
     let seeds = a.seeds as u64;
     let jobs: Vec<(usize, u64)> = (0..planners.len())
         .flat_map(|p| (1..=seeds).map(move |s| (p, s)))

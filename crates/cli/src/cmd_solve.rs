@@ -21,9 +21,10 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     errors::writable_file(&out, "--out")?;
     let problem = common::problem(&loaded)?;
     let table = &scenario.solver;
+    let name_at = common::key_at(&loaded, "solver.name");
     let (name, from) = match (&a.planner, &table.name) {
         (Some(p), _) => (p.clone(), PlannerSource::Flag("--planner")),
-        (None, Some(p)) => (p.clone(), PlannerSource::Scenario(&loaded.source)),
+        (None, Some(p)) => (p.clone(), PlannerSource::At(&name_at)),
         (None, None) => ("omaco".to_string(), PlannerSource::Flag("--planner")),
     };
     let seed = a.seed.or(table.seed).unwrap_or(1);
@@ -33,6 +34,17 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         rollouts: a.rollouts,
     };
     let planner = common::make_planner(&name, table, effort, from, &loaded.source)?;
+    // Bounded work: refused now, with the estimate, rather than left running.
+    let threads = common::threads(a.threads)?;
+    common::check_budget(
+        &loaded,
+        &problem,
+        &[planner.as_ref()],
+        effort,
+        1,
+        threads,
+        a.allow_long,
+    )?;
     let colony = common::is_colony(planner.as_ref());
     if !a.quiet {
         if colony && a.rollouts.is_some() {

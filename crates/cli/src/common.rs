@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Error, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
+use omaco_model::scenario::file::ScenarioError;
 use omaco_model::{Instance, PlanFile, Problem, Scenario, SolverTable};
 use omaco_solver::{Observer, Planner};
 
@@ -20,6 +21,8 @@ pub struct Loaded {
     pub scenario: Scenario,
     /// The file as given, or `built-in NAME`.
     pub source: String,
+    /// The file's text (for the lines of keys checked after reading); `None` for built-ins.
+    pub text: Option<String>,
 }
 
 /// Reads the scenario: a file when `arg` names one that exists, else a built-in of that
@@ -31,6 +34,7 @@ pub fn load_scenario(arg: Option<&Path>) -> Result<Loaded, Error> {
         return Ok(Loaded {
             scenario,
             source: format!("built-in {DEFAULT_SCENARIO}"),
+            text: None,
         });
     };
     if !path.exists()
@@ -40,9 +44,19 @@ pub fn load_scenario(arg: Option<&Path>) -> Result<Loaded, Error> {
         return Ok(Loaded {
             scenario,
             source: format!("built-in {name}"),
+            text: None,
         });
     }
-    let scenario = Scenario::from_path(path).map_err(|e| {
+    // Read here (bounded, regular files only, as `Scenario::from_path` does) to keep the
+    // text for the lines of keys checked later.
+    let file = path.display().to_string();
+    let result = omaco_graph::input::read_text(path, omaco_graph::input::MAX_TEXT_BYTES)
+        .map_err(|source| ScenarioError::Io {
+            path: file.clone(),
+            source,
+        })
+        .and_then(|text| Scenario::from_toml_str(&text, &file).map(|s| (s, text)));
+    let (scenario, text) = result.map_err(|e| {
         let e = errors::scenario(e);
         if path.exists() {
             e
@@ -55,8 +69,22 @@ pub fn load_scenario(arg: Option<&Path>) -> Result<Loaded, Error> {
     })?;
     Ok(Loaded {
         scenario,
-        source: path.display().to_string(),
+        source: file,
+        text: Some(text),
     })
+}
+
+/// `file:LINE: key` of a key of the loaded scenario (`file: key` where the line is not
+/// known), to prefix messages about values checked after reading.
+pub fn key_at(loaded: &Loaded, key: &str) -> String {
+    let line = loaded
+        .text
+        .as_deref()
+        .and_then(|t| omaco_model::scenario::file::key_line(t, key));
+    match line {
+        Some(l) => format!("{}:{l}: {key}", loaded.source),
+        None => format!("{}: {key}", loaded.source),
+    }
 }
 
 /// The scenario's problem (its discretised graph).
@@ -87,7 +115,9 @@ pub struct Effort {
 
 /// The most ants a run may have: each ant holds a whole joint plan, and the solver
 /// allocates them all up front (the paper uses 15).
-pub const MAX_ANTS: usize = 10_000;
+pub const MAX_ANTS: usize = omaco_model::scenario::file::MAX_ANTS;
+/// The most iterations a run may have (the scenario reader's bound).
+pub const MAX_ITERATIONS: usize = omaco_model::scenario::file::MAX_ITERATIONS;
 
 /// Whether a planner is one of the colony family (it has ants and iterations).
 pub fn is_colony(p: &dyn Planner) -> bool {
@@ -119,6 +149,9 @@ pub fn make_planner(
         };
         return Err(anyhow!("{key}: {ants} ants, at most {MAX_ANTS}"));
     }
+    if let Some(n) = effort.iterations.filter(|&n| n > MAX_ITERATIONS) {
+        return Err(anyhow!("--iterations: {n} iterations, at most {MAX_ITERATIONS}"));
+    }
     let planner = omaco_solver::by_name(name, &table).map_err(|e| errors::solver(e, from))?;
     if let Some(r) = effort.rollouts
         && !is_colony(planner.as_ref())
@@ -129,11 +162,131 @@ pub fn make_planner(
     Ok(planner)
 }
 
+/// The most worker threads `--threads` may ask for: a multiple of the cores (more only
+/// cost memory and switching; `--threads 4294967296` aborted the process).
+pub fn max_threads() -> usize {
+    (cores() * 8).max(64)
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The threads a run will use: `--threads` after its bound, else one per core.
+pub fn threads(threads: Option<usize>) -> Result<usize, Error> {
+    match threads {
+        Some(t) if t > max_threads() => Err(anyhow!(
+            "--threads {t}: at most {} on this machine ({} cores)",
+            max_threads(),
+            cores()
+        )),
+        Some(t) => Ok(t),
+        None => Ok(rayon::current_num_threads()),
+    }
+}
+
+/// Where the effort of a run was set, to name in a refusal: `--iterations`, or
+/// `file:12: solver.iterations`.
+fn effort_source(loaded: &Loaded, effort: Effort, key: &str) -> String {
+    let flag = match key {
+        "ants" => effort.ants.is_some(),
+        "iterations" => effort.iterations.is_some(),
+        _ => effort.rollouts.is_some(),
+    };
+    let table = &loaded.scenario.solver;
+    let in_file = match key {
+        "ants" => table.ants.is_some(),
+        "iterations" => table.iterations.is_some(),
+        _ => false,
+    };
+    if flag {
+        format!("--{key}")
+    } else if in_file {
+        key_at(loaded, &format!("solver.{key}"))
+    } else {
+        format!("--{key} (default)")
+    }
+}
+
+/// Refuses, before it starts, a run estimated over [`omaco_solver::budget::Limits`]
+/// unless `allow_long`: `runs` runs of each planner (the seeds of a comparison), on
+/// `threads` threads. The message gives the estimate, what set the effort, and the flag.
+pub fn check_budget(
+    loaded: &Loaded,
+    problem: &Problem,
+    planners: &[&dyn Planner],
+    effort: Effort,
+    runs: usize,
+    threads: usize,
+    allow_long: bool,
+) -> Result<(), Error> {
+    use omaco_solver::budget::{self, Estimate, Limits, Work};
+    if allow_long {
+        return Ok(());
+    }
+    let mut total = Estimate {
+        cpu_seconds: 0.0,
+        parallel: 0.0,
+        bytes: 0.0,
+    };
+    let mut knobs: Vec<String> = Vec::new();
+    for p in planners {
+        let params = p.params();
+        let work = Work::of(problem, &params);
+        let one = budget::estimate(&work.times(runs as f64));
+        total.cpu_seconds += one.cpu_seconds;
+        // Runs of a comparison go in parallel, each with its own builders.
+        let width = if runs > 1 { runs as f64 } else { one.parallel };
+        total.parallel = total.parallel.max(width);
+        let held = one.bytes * (runs as f64).min(threads as f64).max(1.0);
+        total.bytes = total.bytes.max(held);
+        let knob = if is_colony(*p) {
+            format!(
+                "{}: {} ants ({}) × {} iterations ({})",
+                p.name(),
+                work.slots,
+                effort_source(loaded, effort, "ants"),
+                work.iterations,
+                effort_source(loaded, effort, "iterations")
+            )
+        } else {
+            format!(
+                "{}: {} rollouts ({})",
+                p.name(),
+                work.constructions,
+                effort_source(loaded, effort, "rollouts")
+            )
+        };
+        if !knobs.contains(&knob) {
+            knobs.push(knob);
+        }
+    }
+    let Some(why) = total.over(&Limits::default(), threads) else {
+        return Ok(());
+    };
+    let inst = &problem.instance;
+    let runs_note = if runs > 1 {
+        format!(", {runs} seeds each")
+    } else {
+        String::new()
+    };
+    Err(anyhow!(
+        "this run would need {why}: K = {} steps, M = {} UAVs, {} nodes, {} arcs; {}{runs_note}. \
+         Lower the effort or the horizon, or pass --allow-long to run it anyway",
+        inst.horizon,
+        inst.uav_count(),
+        problem.graph.node_count(),
+        problem.graph.arc_count(),
+        knobs.join("; ")
+    ))
+}
+
 /// Runs `f` in a pool of `threads` workers, or in rayon's global pool.
 pub fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
     match threads {
         None => Ok(f()),
         Some(t) => {
+            self::threads(Some(t))?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
                 .build()
@@ -269,6 +422,7 @@ pub fn write_folder(
         }
         parent.join(&stage_name)
     };
+    crate::cleanup::watch(stage.parent().unwrap_or(Path::new(".")));
     let _ = std::fs::remove_dir_all(&stage);
     std::fs::create_dir(&stage).map_err(|e| errors::write(dir, &e))?;
     let result = (|| {

@@ -193,8 +193,8 @@ pub fn model(e: omaco_model::Error, file: &str) -> Error {
 #[derive(Debug, Clone, Copy)]
 pub enum PlannerSource<'a> {
     Flag(&'static str),
-    /// `solver.name` of this scenario file.
-    Scenario(&'a str),
+    /// A located key, `file:12: solver.name`.
+    At(&'a str),
 }
 
 /// A planner that could not be made or could not run.
@@ -203,8 +203,8 @@ pub fn solver(e: omaco_solver::Error, from: PlannerSource<'_>) -> Error {
         (omaco_solver::Error::UnknownPlanner { .. }, PlannerSource::Flag(flag)) => {
             anyhow!("{flag}: {e}")
         }
-        (omaco_solver::Error::UnknownPlanner { .. }, PlannerSource::Scenario(file)) => {
-            anyhow!("{file}: solver.name: {e}")
+        (omaco_solver::Error::UnknownPlanner { .. }, PlannerSource::At(at)) => {
+            anyhow!("{at}: {e}")
         }
         _ => anyhow!("{e}"),
     }
@@ -281,12 +281,12 @@ pub fn writable_file(path: &Path, flag: &str) -> Result<(), Error> {
     if path.file_name().is_none() {
         return Err(anyhow!("{flag} {}: not a file name", path.display()));
     }
-    if let Err(e) = omaco_model::planfile::check_output(path) {
-        return Err(anyhow!("{flag} {}: {e}", path.display()));
-    }
     let folder = folder_of(path);
     if let Some(why) = missing_folder(&folder) {
         return Err(anyhow!("{flag} {}: {why}", path.display()));
+    }
+    if let Err(e) = omaco_model::planfile::check_output(path) {
+        return Err(anyhow!("{flag} {}: {e}", path.display()));
     }
     writable_folder(&folder).map_err(|why| anyhow!("{flag} {}: {why}", path.display()))?;
     crate::cleanup::watch(&folder);

@@ -523,9 +523,25 @@ pub fn temp_prefix() -> String {
     format!(".omaco-{}-", std::process::id())
 }
 
-/// Refuses an existing `path` that is not a regular file (following links: a link to a
-/// FIFO is as bad as the FIFO). A missing `path` is fine: it will be created.
+/// Refuses an existing `path` that is not a regular file: a FIFO, a device, a socket, and
+/// a symbolic link (the rename would replace the link itself — `/dev/stdout` is one — so
+/// the file it names would not get the output). A missing `path` is fine: it will be
+/// created.
 pub fn check_output(path: &Path) -> std::io::Result<()> {
+    if let Ok(m) = std::fs::symlink_metadata(path)
+        && m.file_type().is_symlink()
+    {
+        let to = std::fs::read_link(path)
+            .map(|t| format!(" to {}", t.display()))
+            .unwrap_or_default();
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "is a symbolic link{to}, which would be replaced rather than followed; \
+                 give the path of a regular file"
+            ),
+        ));
+    }
     match std::fs::metadata(path) {
         Ok(m) if m.is_file() => Ok(()),
         Ok(m) if m.is_dir() => Err(std::io::Error::new(
@@ -661,10 +677,22 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn special_files_are_not_replaced() {
-        let e = write_atomic(Path::new("/dev/null"), b"x").unwrap_err();
+        // Only checked, never written: a regression must not replace the real /dev/null.
+        let e = check_output(Path::new("/dev/null")).unwrap_err();
         assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput);
         assert!(e.to_string().contains("character device"), "{e}");
-        assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+        let dir = tempfile::tempdir().unwrap();
+        let link = dir.path().join("stdout");
+        std::os::unix::fs::symlink("/proc/self/fd/1", &link).unwrap();
+        let e = write_atomic(&link, b"x").unwrap_err();
+        assert!(e.to_string().contains("symbolic link"), "{e}");
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        let real = dir.path().join("real");
+        std::fs::write(&real, b"old").unwrap();
+        let link = dir.path().join("to-real");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        assert!(write_atomic(&link, b"new").is_err());
+        assert_eq!(std::fs::read(&real).unwrap(), b"old");
     }
 
     #[test]
