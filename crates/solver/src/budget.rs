@@ -13,30 +13,35 @@
 //! - a UAV decides at every arrival at a task node, about K·M / s̄ times, s̄ the mean
 //!   number of segments of an edge;
 //! - a decision scores the arcs of its node, on average Σd² / Σd of them (a walk stands on
-//!   a node about as often as its degree d), and checking a candidate against the other
-//!   UAVs costs [`NS_PER_CANDIDATE_UAV`] per UAV.
+//!   a node about as often as its degree d), [`NS_PER_CANDIDATE`] each;
+//! - a candidate that enters a dead-end corridor is checked against every other UAV (the
+//!   look-ahead: no entry while another is inside), [`NS_PER_DEAD_END_UAV`] per UAV; on
+//!   average Σ d·e / Σd such candidates, e the dead-end arcs of a node.
 //!
 //! A colony iteration also refreshes τ^α η^β over every layer: [`NS_PER_LAYER_ARC`] per
 //! arc and layer. Memory: the pheromone (per-UAV layers hold M × (3 × edges + arcs) f64s —
 //! what aborted a 300 × 300 grid with 1,000 UAVs), one builder per parallel slot (its M × K
 //! path and per-node tables), the best plan, and the plan file written afterwards.
 //!
-//! Calibration (a debug-profile build with dependencies at opt-level 2, one core of the
-//! 2-core development machine, December 2026): the constants below were fitted to the wall
-//! time of single-thread runs of `omaco` (15 ants × 10 iterations) on the built-in
-//! `paper-complete-10`, a 30 × 30 grid with 30 UAVs and a 200-leaf star with 20 UAVs, and
-//! of `random` on the same grid; each estimate came out within a factor of 3 of the
-//! measured time. A release build is faster, so the estimate errs on the safe side.
+//! Calibration (the debug-profile build the tests use — workspace crates at opt-level 1,
+//! dependencies at 2 — on one core of the shared, busy 2-core development machine,
+//! December 2026; measured, then estimated, for single-thread runs at K = 500): `omaco`
+//! with 15 ants × 10 iterations on `paper-complete-10` 0.03 s (0.024 s), a 30 × 30 grid
+//! with 30 UAVs 0.5-0.7 s (0.45 s), a 15 × 15 grid with 5 UAVs 0.07-0.16 s (0.07 s), a
+//! 200-leaf star with 20 UAVs 9-10 s (13 s); 1 ant × 1 iteration on a 1,000-leaf star with
+//! 100 UAVs 10 s (8.8 s); `random` × 100 rollouts on the 30 × 30 grid 0.4 s (0.3 s). So
+//! within a factor of 2 or 3; a release build is faster, so the estimate errs on the
+//! safe side.
 
 use omaco_model::Problem;
 use serde_json::{Map, Value};
 
 /// Nanoseconds per UAV and step of one construction.
-pub const NS_PER_UAV_STEP: f64 = 20.0;
-/// Nanoseconds per candidate arc of a decision and per UAV it is checked against.
-pub const NS_PER_CANDIDATE_UAV: f64 = 2.0;
-/// Nanoseconds per candidate arc of a decision, on top of the per-UAV checks.
-pub const NS_PER_CANDIDATE: f64 = 30.0;
+pub const NS_PER_UAV_STEP: f64 = 80.0;
+/// Nanoseconds per candidate arc of a decision.
+pub const NS_PER_CANDIDATE: f64 = 60.0;
+/// Nanoseconds per dead-end candidate of a decision and per UAV it is checked against.
+pub const NS_PER_DEAD_END_UAV: f64 = 10.0;
 /// Nanoseconds per arc and pheromone layer of a colony iteration (refresh and deposit).
 pub const NS_PER_LAYER_ARC: f64 = 6.0;
 
@@ -64,6 +69,8 @@ pub struct Work {
     pub mean_segments: f64,
     /// Mean number of candidates of a decision, Σd² / Σd over the task nodes.
     pub candidates: f64,
+    /// Mean number of those that enter a dead end (a task node of degree 1), Σd·e / Σd.
+    pub dead_ends: f64,
     /// Constructions in all: ants × iterations, or rollouts.
     pub constructions: f64,
     /// Colony iterations (0 for rollout planners).
@@ -96,11 +103,14 @@ impl Work {
         };
         let edges = g.edges();
         let segments: f64 = edges.iter().map(|e| f64::from(e.segments)).sum();
-        let (mut sum_d, mut sum_d2) = (0.0, 0.0);
+        let (mut sum_d, mut sum_d2, mut sum_de) = (0.0, 0.0, 0.0);
         for i in 0..g.task_count() as u32 {
-            let d = g.arcs(i).len() as f64;
+            let arcs = g.arcs(i);
+            let d = arcs.len() as f64;
+            let e = arcs.iter().filter(|a| g.arcs(a.to).len() == 1).count() as f64;
             sum_d += d;
             sum_d2 += d * d;
+            sum_de += d * e;
         }
         Work {
             horizon: inst.horizon as f64,
@@ -114,6 +124,7 @@ impl Work {
                 (segments / edges.len() as f64).max(1.0)
             },
             candidates: if sum_d > 0.0 { sum_d2 / sum_d } else { 0.0 },
+            dead_ends: if sum_d > 0.0 { sum_de / sum_d } else { 0.0 },
             constructions,
             iterations,
             slots,
@@ -191,8 +202,9 @@ pub fn estimate(work: &Work) -> Estimate {
     let w = work;
     let steps = w.horizon * w.uavs;
     let decisions = steps / w.mean_segments;
-    let per_candidate = NS_PER_CANDIDATE + NS_PER_CANDIDATE_UAV * w.uavs;
-    let construction_ns = steps * NS_PER_UAV_STEP + decisions * w.candidates * per_candidate;
+    let per_decision =
+        w.candidates * NS_PER_CANDIDATE + w.dead_ends * w.uavs * NS_PER_DEAD_END_UAV;
+    let construction_ns = steps * NS_PER_UAV_STEP + decisions * per_decision;
     let iteration_ns = w.layers * w.arcs * NS_PER_LAYER_ARC;
     let cpu_seconds = (w.constructions * construction_ns + w.iterations * iteration_ns) * 1e-9;
 
@@ -269,6 +281,7 @@ mod tests {
             arcs: 90.0,
             mean_segments: 4.0,
             candidates: 9.0,
+            dead_ends: 0.0,
             constructions: 15.0 * 200.0,
             iterations: 200.0,
             slots: 15.0,
@@ -303,6 +316,11 @@ mod tests {
             },
             Work {
                 candidates: 90.0,
+                ..work()
+            },
+            Work {
+                dead_ends: 10.0,
+                uavs: 30.0,
                 ..work()
             },
         ];
