@@ -96,4 +96,33 @@ mod tests {
         assert!(!is_ours("plan.json", 42));
         assert!(!is_ours(".omaco-42-0.json", 42));
     }
+
+    #[test]
+    fn the_handler_removes_only_this_process_temporaries() {
+        let dir = std::env::temp_dir().join(format!("omaco-cleanup-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pid = std::process::id();
+        let ours = [format!(".omaco-{pid}-0.tmp"), format!(".omaco-probe-{pid}.tmp")];
+        for n in &ours {
+            std::fs::write(dir.join(n), b"partial").unwrap();
+        }
+        let stage = dir.join(format!(".omaco-stage.{pid}.tmp"));
+        std::fs::create_dir_all(&stage).unwrap();
+        std::fs::write(stage.join("a.svg"), b"x").unwrap();
+        let theirs = [format!(".omaco-{}-0.tmp", pid + 1), "plan.json".to_string()];
+        for n in &theirs {
+            std::fs::write(dir.join(n), b"keep").unwrap();
+        }
+        watch(&dir);
+        remove_temporaries();
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        let mut want = theirs.to_vec();
+        want.sort();
+        assert_eq!(left, want);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

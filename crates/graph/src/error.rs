@@ -47,11 +47,12 @@ pub enum Error {
     MapFile { path: String, message: String },
 }
 
-/// A number for a message: as written when short, in scientific notation when it would
-/// take more than 17 characters (`1e300`, not three hundred digits).
+/// A number for a message: as written when short, in scientific notation when large or
+/// tiny (`1e300`, not three hundred digits; `1e-6`, not `0.000001`).
 pub fn number(v: f64) -> String {
     let plain = v.to_string();
-    if plain.len() <= 17 {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || ((1e-4..1e9).contains(&a) && plain.len() <= 17) {
         plain
     } else {
         // Shortest round-trip digits in scientific notation: 1e300, 1.2345e-20.
@@ -72,6 +73,9 @@ mod tests {
         assert_eq!(number(-76.5), "-76.5");
         assert_eq!(number(f64::INFINITY), "inf");
         assert_eq!(number(f64::NAN), "NaN");
-        assert!(number(123456.789).len() <= 17);
+        assert_eq!(number(123456.789), "123456.789");
+        assert_eq!(number(1e12), "1e12");
+        assert_eq!(number(1e-6), "1e-6");
+        assert_eq!(number(0.0), "0");
     }
 }

@@ -1,0 +1,704 @@
+//! The hostile and careless cases of issue 12 (part A): work refused up front with its
+//! estimate, inputs that are not regular files, outputs that must never be replaced,
+//! interrupted runs, extreme numbers, and messages that say what is wrong. Plus property
+//! tests: arbitrary bytes and mutations fed to the scenario and map readers never panic,
+//! and what they accept is within the model's bounds.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::Duration;
+
+use assert_cmd::Command;
+use omaco_model::Scenario;
+use omaco_model::scenario::file::{MAX_SECONDS, MIN_SECONDS};
+use omaco_model::scenario::import::{PeriodRule, from_patrolling_sim_str};
+use proptest::prelude::*;
+use tempfile::TempDir;
+
+const COMPLETE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/scenarios/paper-complete-10.toml"
+);
+const INCOMPLETE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/scenarios/paper-incomplete-15.toml"
+);
+const GRID: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/maps/patrolling_sim/grid.graph"
+);
+
+/// No case here may run longer: a refusal is immediate, a hang is a failure.
+const LIMIT: Duration = Duration::from_secs(60);
+
+#[derive(Debug)]
+struct Out {
+    code: Option<i32>,
+    stderr: String,
+}
+
+fn run(dir: &Path, args: &[&str]) -> Out {
+    let out = Command::cargo_bin("omaco")
+        .unwrap()
+        .current_dir(dir)
+        .args(args)
+        .timeout(LIMIT)
+        .output()
+        .unwrap();
+    Out {
+        code: out.status.code(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Runs and expects exit 2 with one line `omaco: error: ...` that holds every needle and
+/// none of `not`.
+#[track_caller]
+fn bad(dir: &Path, args: &[&str], needles: &[&str], not: &[&str]) -> String {
+    let out = run(dir, args);
+    assert_eq!(out.code, Some(2), "omaco {args:?}: {out:?}");
+    let line = out.stderr.trim_end();
+    assert_eq!(line.lines().count(), 1, "not one line: {line:?}");
+    assert!(line.starts_with("omaco: error: "), "{line:?}");
+    for n in needles {
+        assert!(line.contains(n), "{line:?} lacks {n:?}");
+    }
+    for n in not.iter().chain(&["panicked", "internal error"]) {
+        assert!(!line.contains(n), "{line:?} has {n:?}");
+    }
+    line.to_string()
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The incomplete paper scenario with one edit (a `sed`-like first-match replacement).
+fn edited(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    let text = fs::read_to_string(INCOMPLETE).unwrap();
+    assert!(text.contains(from), "{from:?} not in the scenario");
+    let p = dir.join(name);
+    fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    p
+}
+
+/// 1-based line of the first line of `path` that starts with `prefix`.
+fn line_of(path: &Path, prefix: &str) -> usize {
+    fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .position(|l| l.starts_with(prefix))
+        .unwrap()
+        + 1
+}
+
+fn mkfifo(path: &Path) {
+    let st = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+fn is_fifo(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    fs::symlink_metadata(path).unwrap().file_type().is_fifo()
+}
+
+#[test]
+fn threads_are_capped() {
+    let dir = TempDir::new().unwrap();
+    for t in ["10000", "4294967296"] {
+        bad(
+            dir.path(),
+            &["solve", "--threads", t, "--quiet"],
+            &["--threads", t, "at most"],
+            &[],
+        );
+        bad(
+            dir.path(),
+            &["compare", "--seeds", "1", "--threads", t],
+            &["--threads", "at most"],
+            &[],
+        );
+    }
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn endless_runs_are_refused_with_the_estimate_and_the_override() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let line = bad(
+        d,
+        &[
+            "solve",
+            "--planner",
+            "random",
+            "--rollouts",
+            "1000000000000",
+            "--quiet",
+        ],
+        &["--rollouts", "--allow-long", "of computing", "limit 10 min"],
+        &[],
+    );
+    assert!(line.contains("1000000000000 rollouts"), "{line}");
+    bad(
+        d,
+        &["solve", "--ants", "10000", "--iterations", "10000000", "-q"],
+        &["10000 ants (--ants)", "10000000 iterations (--iterations)", "--allow-long"],
+        &[],
+    );
+    // A comparison counts its seeds.
+    bad(
+        d,
+        &["compare", "--seeds", "100000", "--planners", "omaco"],
+        &["100000 seeds each", "--allow-long"],
+        &[],
+    );
+    // K = 10^7 is a valid horizon, but not a run of minutes.
+    let big_k = edited(d, "k.toml", "steps = 500", "steps = 10000000");
+    bad(
+        d,
+        &["solve", big_k.to_str().unwrap(), "-q"],
+        &["K = 10000000 steps", "--allow-long"],
+        &[],
+    );
+    // A 1,000-leaf star with 100 UAVs at the paper's effort.
+    let star = star(d, 1000, 100);
+    bad(
+        d,
+        &["solve", star.to_str().unwrap(), "-q"],
+        &["M = 100 UAVs", "--allow-long"],
+        &[],
+    );
+    let names = listing(d);
+    assert!(names.iter().all(|n| n.ends_with(".toml")), "{names:?}");
+}
+
+/// A star of `leaves` leaves around a hub where all `uavs` start.
+fn star(dir: &Path, leaves: usize, uavs: usize) -> PathBuf {
+    let mut s = format!(
+        "name = \"star\"\n[world]\nsegment_length = 40.0\nspeed = 8.0\n[fleet]\nuavs = {uavs}\n\
+         start = \"h\"\n[horizon]\nsteps = 500\n[graph]\nedges = [\n"
+    );
+    for i in 0..leaves {
+        s.push_str(&format!("{{ a = \"h\", b = \"l{i}\" }},\n"));
+    }
+    s.push_str("]\n[[nodes]]\nid = \"h\"\nx = 0.0\ny = 0.0\nperiod = 100000.0\n");
+    for i in 0..leaves {
+        let a = i as f64 / leaves as f64 * std::f64::consts::TAU;
+        s.push_str(&format!(
+            "[[nodes]]\nid = \"l{i}\"\nx = {}\ny = {}\nperiod = 100000.0\n",
+            120.0 * a.cos(),
+            120.0 * a.sin()
+        ));
+    }
+    let p = dir.join("star.toml");
+    fs::write(&p, s).unwrap();
+    p
+}
+
+/// Spawns `omaco args` in `dir`, waits `wait`, asserts it is still running, sends
+/// `signal` (TERM, INT) and returns its exit code.
+fn interrupt(dir: &Path, args: &[&str], wait: Duration, signal: &str) -> Option<i32> {
+    let bin = assert_cmd::cargo::cargo_bin("omaco");
+    let mut child = std::process::Command::new(bin)
+        .current_dir(dir)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(wait);
+    let early = child.try_wait().unwrap();
+    let st = std::process::Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(early.is_none(), "omaco {args:?} ended early: {status:?}");
+    assert!(st.success());
+    status.code()
+}
+
+#[test]
+fn allow_long_lets_a_refused_run_start() {
+    let dir = TempDir::new().unwrap();
+    let args = ["solve", "--ants", "10000", "--iterations", "10000000", "-q"];
+    bad(dir.path(), &args, &["--allow-long"], &[]);
+    // With the flag the search starts (and is still running when stopped).
+    let mut with = args.to_vec();
+    with.extend(["--allow-long", "--out", "plan.json"]);
+    let code = interrupt(dir.path(), &with, Duration::from_millis(1500), "TERM");
+    assert_eq!(code, Some(143));
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn effort_from_a_scenario_file_is_located() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let f = edited(d, "it.toml", "iterations = 200", "iterations = 1000000000000");
+    let l = line_of(&f, "iterations =");
+    bad(
+        d,
+        &["solve", f.to_str().unwrap(), "-q"],
+        &[&format!("it.toml:{l}: solver.iterations"), "more than"],
+        &[],
+    );
+    let f = edited(d, "ants.toml", "ants = 15", "ants = 100000");
+    let l = line_of(&f, "ants =");
+    bad(
+        d,
+        &["solve", f.to_str().unwrap(), "-q"],
+        &[&format!("ants.toml:{l}: solver.ants"), "more than 10000"],
+        &[],
+    );
+    let f = edited(d, "name.toml", "name = \"omaco\"", "name = \"nope\"");
+    let l = line_of(&f, "name = \"nope\"");
+    bad(
+        d,
+        &["solve", f.to_str().unwrap(), "-q"],
+        &[&format!("name.toml:{l}: solver.name"), "unknown planner"],
+        &[],
+    );
+    // Within the reader's bounds, over the estimate: the refusal names the file's keys.
+    let f = edited(d, "long.toml", "iterations = 200", "iterations = 100000000");
+    let l = line_of(&f, "iterations =");
+    bad(
+        d,
+        &["solve", f.to_str().unwrap(), "-q"],
+        &[&format!("long.toml:{l}: solver.iterations"), "--allow-long"],
+        &[],
+    );
+    let names = listing(d);
+    assert!(names.iter().all(|n| n.ends_with(".toml")), "{names:?}");
+}
+
+#[test]
+fn inputs_that_are_not_regular_files_are_refused_without_reading() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let fifo = d.join("pipe");
+    mkfifo(&fifo);
+    let p = fifo.to_str().unwrap();
+    // A FIFO without a writer would block an ordinary open for ever.
+    bad(d, &["solve", p, "-q"], &["FIFO", "scenario file"], &[]);
+    bad(d, &["verify", p], &["FIFO", "plan file"], &[]);
+    bad(d, &["evaluate", p], &["FIFO", "plan file"], &[]);
+    bad(
+        d,
+        &["import-graph", p, "--out", "x.toml"],
+        &["FIFO", "patrolling_sim map"],
+        &[],
+    );
+    // /dev/zero would be read until memory runs out.
+    bad(
+        d,
+        &["solve", "/dev/zero", "-q"],
+        &["/dev/zero", "character device"],
+        &[],
+    );
+    bad(d, &["verify", "/dev/zero"], &["character device"], &[]);
+    bad(
+        d,
+        &["import-graph", "/dev/zero", "--out", "x.toml"],
+        &["character device"],
+        &[],
+    );
+    assert_eq!(listing(d), vec!["pipe".to_string()]);
+}
+
+#[test]
+fn oversized_inputs_are_refused() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    // A sparse file: 65 MiB long, no disk used.
+    let big = d.join("big.toml");
+    let f = fs::File::create(&big).unwrap();
+    f.set_len(65 * 1024 * 1024).unwrap();
+    drop(f);
+    bad(
+        d,
+        &["solve", big.to_str().unwrap(), "-q"],
+        &["larger than the limit of 64 MiB", "scenario file"],
+        &[],
+    );
+}
+
+#[test]
+fn special_outputs_are_refused_and_left_alone() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let fifo = d.join("pipe");
+    mkfifo(&fifo);
+    bad(
+        d,
+        &["solve", "-q", "--out", "pipe"],
+        &["--out pipe", "FIFO", "not a regular file"],
+        &[],
+    );
+    assert!(is_fifo(&fifo), "the FIFO was replaced");
+    // Links to a device and to the standard output (what /dev/stdout is), made here so
+    // that a regression can never replace the real ones.
+    std::os::unix::fs::symlink("/dev/null", d.join("null")).unwrap();
+    std::os::unix::fs::symlink("/proc/self/fd/1", d.join("stdout")).unwrap();
+    for name in ["null", "stdout"] {
+        bad(
+            d,
+            &["solve", "-q", "--out", name],
+            &["symbolic link", "regular file"],
+            &[],
+        );
+        assert!(
+            fs::symlink_metadata(d.join(name))
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+    }
+    // The real special files: refused before anything is written.
+    bad(
+        d,
+        &["solve", "-q", "--out", "/dev/null"],
+        &["character device"],
+        &[],
+    );
+    bad(
+        d,
+        &["solve", "-q", "--out", "/dev/stdout"],
+        &["/dev/stdout", "symbolic link"],
+        &[],
+    );
+    // The exporters and the importer write through the same checks.
+    let plan = d.join("p.json");
+    let out = Command::cargo_bin("omaco")
+        .unwrap()
+        .current_dir(d)
+        .args(["solve", "-q", "--ants", "2", "--iterations", "2", "--out"])
+        .arg(&plan)
+        .timeout(LIMIT)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    bad(
+        d,
+        &["export", "p.json", "--format", "csv", "--out", "pipe"],
+        &["FIFO"],
+        &[],
+    );
+    bad(
+        d,
+        &["import-graph", GRID, "--out", "pipe"],
+        &["FIFO"],
+        &[],
+    );
+    assert!(is_fifo(&fifo));
+    let mut names = listing(d);
+    names.sort();
+    assert_eq!(names, ["null", "p.json", "pipe", "stdout"]);
+}
+
+#[test]
+fn unwritable_outputs_say_why_before_the_search() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    fs::write(d.join("afile"), b"x").unwrap();
+    // An effort that takes minutes: the refusal must come before it.
+    let long = ["--ants", "15", "--iterations", "100000", "--allow-long", "-q"];
+    let mut args = vec!["solve", "--out", "/proc/plan.json"];
+    args.extend(long);
+    bad(
+        d,
+        &args,
+        &["/proc/plan.json", "folder /proc does not accept new files"],
+        &["does not exist"],
+    );
+    let mut args = vec!["solve", "--out", "afile/x.json"];
+    args.extend(long);
+    bad(
+        d,
+        &args,
+        &["afile is a file, not a folder"],
+        &["does not exist"],
+    );
+    let mut args = vec!["solve", "--out", "nope/x.json"];
+    args.extend(long);
+    bad(d, &args, &["folder nope does not exist"], &[]);
+    assert_eq!(listing(d), ["afile"]);
+    assert_eq!(fs::read(d.join("afile")).unwrap(), b"x");
+}
+
+#[test]
+fn sigterm_and_sigint_leave_the_old_plan_and_no_temporary_file() {
+    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+        let dir = TempDir::new().unwrap();
+        let d = dir.path();
+        let plan = d.join("plan.json");
+        fs::write(&plan, b"the old plan").unwrap();
+        let args = [
+            "solve",
+            "--ants",
+            "15",
+            "--iterations",
+            "1000000",
+            "--allow-long",
+            "-q",
+            "--out",
+            "plan.json",
+        ];
+        // Long enough for the signal watcher and the search to have started.
+        let got = interrupt(d, &args, Duration::from_millis(1500), signal);
+        assert_eq!(got, Some(code), "SIG{signal}");
+        assert_eq!(listing(d), ["plan.json"], "SIG{signal}");
+        assert_eq!(fs::read(&plan).unwrap(), b"the old plan");
+    }
+}
+
+#[test]
+fn numbers_no_plan_file_can_hold_are_refused_at_load() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    for (name, from, to, key) in [
+        ("speed.toml", "speed = 8.0", "speed = 5e-324", "world.speed"),
+        ("period.toml", "period = 700.0", "period = 5e-324", "nodes[0].period"),
+        (
+            "delta.toml",
+            "segment_length = 40.0",
+            "segment_length = 1e308",
+            "world.segment_length",
+        ),
+        ("huge.toml", "period = 700.0", "period = 1e300", "nodes[0].period"),
+    ] {
+        let f = edited(d, name, from, to);
+        let key_line = line_of(&f, to.split(' ').next().unwrap());
+        let line = bad(
+            d,
+            &["solve", f.to_str().unwrap(), "-q", "--out", "p.json"],
+            &[&format!("{name}:{key_line}: {key}: ")],
+            &[],
+        );
+        // Short numbers, never hundreds of digits.
+        assert!(line.len() < 400, "{line}");
+        assert!(!line.contains("0000000000000"), "{line}");
+    }
+    assert!(!d.join("p.json").exists());
+}
+
+#[test]
+fn messages_say_what_is_wrong() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    // Nodes at ±1e308: far apart, not "at the same position".
+    let text = fs::read_to_string(INCOMPLETE)
+        .unwrap()
+        .replacen("x = 0.0", "x = 1e308", 1)
+        .replacen("x = 40.0", "x = -1e308", 1);
+    fs::write(d.join("far.toml"), text).unwrap();
+    bad(
+        d,
+        &["solve", "far.toml", "-q"],
+        &["far.toml:", "1e308", "too far"],
+        &["same position", "000000000000"],
+    );
+    // A map edge of negative cost: said so, not "length 0".
+    let map = "3\n10\n10\n0.5\n0\n0\n\n0\n0\n0\n1\n1\nE\n-76\n\n1\n10\n0\n2\n0\nW\n-76\n2\nS\n20\
+               \n\n2\n10\n20\n1\n1\nN\n30\n";
+    fs::write(d.join("neg.graph"), map).unwrap();
+    bad(
+        d,
+        &["import-graph", "neg.graph", "--out", "neg.toml"],
+        &["neg.graph", "cost -76", "> 0"],
+        &["length 0"],
+    );
+    assert!(!d.join("neg.toml").exists());
+}
+
+// ---------------------------------------------------------------------------------------
+// Property tests of the readers.
+
+/// What a reader accepted must be within the model's bounds and discretise without panic.
+fn accepted_is_sound(s: &Scenario) {
+    let step = s.step_seconds();
+    assert!((MIN_SECONDS..=MAX_SECONDS).contains(&step), "step {step}");
+    assert!(step * s.steps as f64 <= MAX_SECONDS);
+    for &t in &s.periods {
+        assert!(t.is_finite() && t > 0.0, "period {t}");
+    }
+    let _ = s.problem();
+}
+
+/// Mutations of one token of a text: a value replaced, a line dropped or doubled, bytes
+/// cut.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Replace(usize, String),
+    DropLine(usize),
+    DoubleLine(usize),
+    Truncate(usize),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    let values = prop_oneof![
+        Just("0".to_string()),
+        Just("-1".to_string()),
+        Just("5e-324".to_string()),
+        Just("1e308".to_string()),
+        Just("-1e308".to_string()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("9223372036854775807".to_string()),
+        Just("\"\"".to_string()),
+        Just("[".to_string()),
+        Just("1".repeat(300)),
+        any::<f64>().prop_map(|v| format!("{v:e}")),
+        any::<i64>().prop_map(|v| v.to_string()),
+        "[a-z =\\[\\]\"{},.0-9]{0,12}",
+    ];
+    prop_oneof![
+        (any::<usize>(), values).prop_map(|(i, v)| Mutation::Replace(i, v)),
+        any::<usize>().prop_map(Mutation::DropLine),
+        any::<usize>().prop_map(Mutation::DoubleLine),
+        any::<usize>().prop_map(Mutation::Truncate),
+    ]
+}
+
+/// Applies `m` to `text`; `Replace` changes the value after the i-th `=` (TOML) or the
+/// i-th whitespace-separated token (maps).
+fn mutate(text: &str, m: &Mutation, toml: bool) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    if lines.is_empty() || text.split_whitespace().next().is_none() {
+        return text.to_string();
+    }
+    match m {
+        Mutation::DropLine(i) => {
+            let i = i % lines.len();
+            let mut v = lines.clone();
+            v.remove(i);
+            v.join("\n")
+        }
+        Mutation::DoubleLine(i) => {
+            let i = i % lines.len();
+            let mut v = lines.clone();
+            v.insert(i, lines[i]);
+            v.join("\n")
+        }
+        Mutation::Truncate(i) => {
+            let mut cut = i % (text.len() + 1);
+            while !text.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            text[..cut].to_string()
+        }
+        Mutation::Replace(i, value) if toml => {
+            let with_values: Vec<usize> = lines
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.contains(" = ") && !l.trim_start().starts_with('#'))
+                .map(|(n, _)| n)
+                .collect();
+            if with_values.is_empty() {
+                return text.to_string();
+            }
+            let n = with_values[i % with_values.len()];
+            let mut v: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+            let (key, _) = v[n].split_once(" = ").unwrap();
+            v[n] = format!("{key} = {value}");
+            v.join("\n")
+        }
+        Mutation::Replace(i, value) => {
+            let mut tokens: Vec<String> = text.split_whitespace().map(str::to_string).collect();
+            let n = i % tokens.len();
+            tokens[n] = value.clone();
+            tokens.join("\n")
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn scenario_reader_never_panics_on_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        // Random bytes are never a whole scenario: always an error, never a panic.
+        prop_assert!(Scenario::from_toml_str(&text, "bytes.toml").is_err());
+    }
+
+    #[test]
+    fn scenario_reader_checks_every_mutation(ms in proptest::collection::vec(mutation(), 1..4)) {
+        let base = fs::read_to_string(COMPLETE).unwrap();
+        let mut text = base;
+        for m in &ms {
+            text = mutate(&text, m, true);
+        }
+        match Scenario::from_toml_str(&text, "m.toml") {
+            Ok(s) => accepted_is_sound(&s),
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("m.toml"), "{}", msg);
+                prop_assert!(msg.len() < 2000, "{}", msg);
+            }
+        }
+    }
+
+    #[test]
+    fn map_reader_never_panics(
+        bytes in proptest::collection::vec(any::<u8>(), 0..300),
+        ms in proptest::collection::vec(mutation(), 1..4),
+    ) {
+        let text = String::from_utf8_lossy(&bytes);
+        if let Ok(s) = from_patrolling_sim_str(&text, "b.graph", 1.0, PeriodRule::Auto, 1, 500) {
+            accepted_is_sound(&s);
+        }
+        let mut text = fs::read_to_string(GRID).unwrap();
+        for m in &ms {
+            text = mutate(&text, m, false);
+        }
+        match from_patrolling_sim_str(&text, "m.graph", 1.0, PeriodRule::Auto, 2, 500) {
+            Ok(s) => accepted_is_sound(&s),
+            Err(e) => prop_assert!(e.to_string().contains("m.graph"), "{}", e),
+        }
+    }
+}
+
+proptest! {
+    // Each case spawns the binary: few cases, the readers' own properties run above.
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    #[test]
+    fn the_binary_refuses_mangled_files_with_exit_2_and_writes_nothing(
+        m in mutation(),
+        bytes in proptest::collection::vec(any::<u8>(), 0..200),
+    ) {
+        let dir = TempDir::new().unwrap();
+        let d = dir.path();
+        fs::write(d.join("bytes.toml"), &bytes).unwrap();
+        let out = run(d, &["solve", "bytes.toml", "-q", "--ants", "2", "--iterations", "2",
+                           "--out", "p.json"]);
+        prop_assert_eq!(out.code, Some(2), "{:?}", out);
+        fs::write(d.join("bytes.graph"), &bytes).unwrap();
+        let out = run(d, &["import-graph", "bytes.graph", "--out", "g.toml"]);
+        prop_assert_eq!(out.code, Some(2), "{:?}", out);
+        prop_assert!(!d.join("p.json").exists() && !d.join("g.toml").exists());
+        // A mutated scenario either runs (exit 0, a whole plan) or is refused (exit 2,
+        // nothing written).
+        let text = mutate(&fs::read_to_string(COMPLETE).unwrap(), &m, true);
+        fs::write(d.join("m.toml"), text).unwrap();
+        let out = run(d, &["solve", "m.toml", "-q", "--ants", "2", "--iterations", "2",
+                           "--out", "m.json"]);
+        prop_assert!(!out.stderr.contains("panicked"), "{:?}", out);
+        match out.code {
+            Some(0) => prop_assert!(omaco_model::PlanFile::read(&d.join("m.json")).is_ok()),
+            Some(2) => prop_assert!(!d.join("m.json").exists()),
+            other => prop_assert!(false, "exit {:?}: {:?}", other, out),
+        }
+    }
+}
