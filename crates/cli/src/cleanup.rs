@@ -102,7 +102,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("omaco-cleanup-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let pid = std::process::id();
-        let ours = [format!(".omaco-{pid}-0.tmp"), format!(".omaco-probe-{pid}.tmp")];
+        let ours = [
+            format!(".omaco-{pid}-0.tmp"),
+            format!(".omaco-probe-{pid}.tmp"),
+        ];
         for n in &ours {
             std::fs::write(dir.join(n), b"partial").unwrap();
         }

@@ -150,7 +150,9 @@ pub fn make_planner(
         return Err(anyhow!("{key}: {ants} ants, at most {MAX_ANTS}"));
     }
     if let Some(n) = effort.iterations.filter(|&n| n > MAX_ITERATIONS) {
-        return Err(anyhow!("--iterations: {n} iterations, at most {MAX_ITERATIONS}"));
+        return Err(anyhow!(
+            "--iterations: {n} iterations, at most {MAX_ITERATIONS}"
+        ));
     }
     let planner = omaco_solver::by_name(name, &table).map_err(|e| errors::solver(e, from))?;
     if let Some(r) = effort.rollouts
@@ -428,6 +430,11 @@ pub fn write_folder(
     let result = (|| {
         let names = fill(&stage)?;
         if exists {
+            // A FIFO or a link among the old files is refused, not replaced.
+            for n in &names {
+                omaco_model::planfile::check_output(&dir.join(n))
+                    .map_err(|e| errors::write(&dir.join(n), &e))?;
+            }
             for n in &names {
                 std::fs::rename(stage.join(n), dir.join(n))
                     .map_err(|e| errors::write(&dir.join(n), &e))?;

@@ -222,7 +222,10 @@ pub fn write(path: &Path, e: &io::Error) -> Error {
     match e.kind() {
         io::ErrorKind::NotFound if !folder.is_dir() => match missing_folder(&folder) {
             Some(why) => anyhow!("cannot write {p}: {why}"),
-            None => anyhow!("cannot write {p}: folder {} does not exist", folder.display()),
+            None => anyhow!(
+                "cannot write {p}: folder {} does not exist",
+                folder.display()
+            ),
         },
         // The folder is there but refuses new names: /proc and other virtual file systems.
         io::ErrorKind::NotFound => anyhow!(
@@ -235,7 +238,10 @@ pub fn write(path: &Path, e: &io::Error) -> Error {
         },
         io::ErrorKind::PermissionDenied => anyhow!("cannot write {p}: permission denied"),
         io::ErrorKind::ReadOnlyFilesystem => {
-            anyhow!("cannot write {p}: {} is on a read-only file system", folder.display())
+            anyhow!(
+                "cannot write {p}: {} is on a read-only file system",
+                folder.display()
+            )
         }
         io::ErrorKind::IsADirectory => anyhow!("cannot write {p}: it is a directory"),
         io::ErrorKind::InvalidInput => anyhow!("cannot write {p}: {e}"),

@@ -152,7 +152,11 @@ fn endless_runs_are_refused_with_the_estimate_and_the_override() {
     bad(
         d,
         &["solve", "--ants", "10000", "--iterations", "10000000", "-q"],
-        &["10000 ants (--ants)", "10000000 iterations (--iterations)", "--allow-long"],
+        &[
+            "10000 ants (--ants)",
+            "10000000 iterations (--iterations)",
+            "--allow-long",
+        ],
         &[],
     );
     // A comparison counts its seeds.
@@ -245,7 +249,12 @@ fn allow_long_lets_a_refused_run_start() {
 fn effort_from_a_scenario_file_is_located() {
     let dir = TempDir::new().unwrap();
     let d = dir.path();
-    let f = edited(d, "it.toml", "iterations = 200", "iterations = 1000000000000");
+    let f = edited(
+        d,
+        "it.toml",
+        "iterations = 200",
+        "iterations = 1000000000000",
+    );
     let l = line_of(&f, "iterations =");
     bad(
         d,
@@ -394,12 +403,7 @@ fn special_outputs_are_refused_and_left_alone() {
         &["FIFO"],
         &[],
     );
-    bad(
-        d,
-        &["import-graph", GRID, "--out", "pipe"],
-        &["FIFO"],
-        &[],
-    );
+    bad(d, &["import-graph", GRID, "--out", "pipe"], &["FIFO"], &[]);
     assert!(is_fifo(&fifo));
     let mut names = listing(d);
     names.sort();
@@ -412,7 +416,14 @@ fn unwritable_outputs_say_why_before_the_search() {
     let d = dir.path();
     fs::write(d.join("afile"), b"x").unwrap();
     // An effort that takes minutes: the refusal must come before it.
-    let long = ["--ants", "15", "--iterations", "100000", "--allow-long", "-q"];
+    let long = [
+        "--ants",
+        "15",
+        "--iterations",
+        "100000",
+        "--allow-long",
+        "-q",
+    ];
     let mut args = vec!["solve", "--out", "/proc/plan.json"];
     args.extend(long);
     bad(
@@ -468,14 +479,24 @@ fn numbers_no_plan_file_can_hold_are_refused_at_load() {
     let d = dir.path();
     for (name, from, to, key) in [
         ("speed.toml", "speed = 8.0", "speed = 5e-324", "world.speed"),
-        ("period.toml", "period = 700.0", "period = 5e-324", "nodes[0].period"),
+        (
+            "period.toml",
+            "period = 700.0",
+            "period = 5e-324",
+            "nodes[0].period",
+        ),
         (
             "delta.toml",
             "segment_length = 40.0",
             "segment_length = 1e308",
             "world.segment_length",
         ),
-        ("huge.toml", "period = 700.0", "period = 1e300", "nodes[0].period"),
+        (
+            "huge.toml",
+            "period = 700.0",
+            "period = 1e300",
+            "nodes[0].period",
+        ),
     ] {
         let f = edited(d, name, from, to);
         let key_line = line_of(&f, to.split(' ').next().unwrap());

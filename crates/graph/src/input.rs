@@ -19,7 +19,10 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
     let file = open_nonblocking(path)?;
     let meta = file.metadata()?;
     if meta.is_dir() {
-        return Err(io::Error::new(io::ErrorKind::IsADirectory, "is a directory"));
+        return Err(io::Error::new(
+            io::ErrorKind::IsADirectory,
+            "is a directory",
+        ));
     }
     if !meta.is_file() {
         return Err(io::Error::new(
@@ -109,7 +112,10 @@ mod tests {
         let e = read_text(&dir, 100).unwrap_err();
         assert_eq!(e.kind(), io::ErrorKind::IsADirectory);
         std::fs::write(&p, [0xff, 0xfe]).unwrap();
-        assert_eq!(read_text(&p, 5).unwrap_err().kind(), io::ErrorKind::InvalidData);
+        assert_eq!(
+            read_text(&p, 5).unwrap_err().kind(),
+            io::ErrorKind::InvalidData
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -13,9 +13,11 @@ use crate::{EdgeInput, Error, Node, Topology};
 /// Reads and validates a `.graph` file; `scale` multiplies every length (indoor maps are
 /// small for UAVs).
 pub fn read(path: &Path, scale: f64) -> Result<Topology, Error> {
-    let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| Error::MapFile {
-        path: path.display().to_string(),
-        message: e.to_string(),
+    let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| {
+        Error::MapFile {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
     })?;
     parse(&text, &path.display().to_string(), scale)
 }

@@ -448,9 +448,11 @@ impl PlanFile {
 
     pub fn read(path: &Path) -> Result<Self, PlanFileError> {
         let name = path.display().to_string();
-        let text = omaco_graph::input::read_text(path, MAX_PLAN_BYTES).map_err(|source| PlanFileError::Io {
-            path: name.clone(),
-            source,
+        let text = omaco_graph::input::read_text(path, MAX_PLAN_BYTES).map_err(|source| {
+            PlanFileError::Io {
+                path: name.clone(),
+                source,
+            }
         })?;
         Self::from_json_str(&text, &name)
     }
@@ -686,7 +688,12 @@ mod tests {
         std::os::unix::fs::symlink("/proc/self/fd/1", &link).unwrap();
         let e = write_atomic(&link, b"x").unwrap_err();
         assert!(e.to_string().contains("symbolic link"), "{e}");
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
         let real = dir.path().join("real");
         std::fs::write(&real, b"old").unwrap();
         let link = dir.path().join("to-real");

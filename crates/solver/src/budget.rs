@@ -163,14 +163,15 @@ impl Estimate {
     pub fn over(&self, limits: &Limits, threads: usize) -> Option<String> {
         let secs = self.seconds(threads);
         let mut why = Vec::new();
-        if !(secs <= limits.seconds) {
+        // NaN counts as over: an estimate that cannot be computed is not a small one.
+        if secs.is_nan() || secs > limits.seconds {
             why.push(format!(
                 "about {} of computing on {threads} thread(s) (limit {})",
                 duration(secs),
                 duration(limits.seconds)
             ));
         }
-        if !(self.bytes <= limits.bytes) {
+        if self.bytes.is_nan() || self.bytes > limits.bytes {
             why.push(format!(
                 "about {} of memory (limit {})",
                 bytes(self.bytes),
@@ -202,8 +203,7 @@ pub fn estimate(work: &Work) -> Estimate {
     let w = work;
     let steps = w.horizon * w.uavs;
     let decisions = steps / w.mean_segments;
-    let per_decision =
-        w.candidates * NS_PER_CANDIDATE + w.dead_ends * w.uavs * NS_PER_DEAD_END_UAV;
+    let per_decision = w.candidates * NS_PER_CANDIDATE + w.dead_ends * w.uavs * NS_PER_DEAD_END_UAV;
     let construction_ns = steps * NS_PER_UAV_STEP + decisions * per_decision;
     let iteration_ns = w.layers * w.arcs * NS_PER_LAYER_ARC;
     let cpu_seconds = (w.constructions * construction_ns + w.iterations * iteration_ns) * 1e-9;

@@ -1044,7 +1044,8 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
     // c = δ / v and the horizon c · K in seconds: each value may be fine alone and the
     // derived one inf, 0 or subnormal (speed = 5e-324), which no plan file can hold.
     let step = segment_length / speed;
-    if !(MIN_SECONDS..=MAX_SECONDS).contains(&step) || !(step * steps as f64 <= MAX_SECONDS) {
+    let span = step * steps as f64;
+    if !(MIN_SECONDS..=MAX_SECONDS).contains(&step) || span.is_nan() || span > MAX_SECONDS {
         // Blame the more extreme of the two (the farther from 1 on a log scale).
         let (key, value) = if speed.ln().abs() > segment_length.ln().abs() {
             ("world.speed", &world.speed)
@@ -1298,7 +1299,11 @@ fn convert_solver(src: &Source<'_>, raw: &RawSolver) -> Result<SolverTable, Scen
         ("iterations", &raw.iterations, &mut table.iterations),
     ] {
         if let Some(v) = value {
-            let most = if key == "ants" { MAX_ANTS } else { MAX_ITERATIONS };
+            let most = if key == "ants" {
+                MAX_ANTS
+            } else {
+                MAX_ITERATIONS
+            };
             match usize::try_from(*v.get_ref()) {
                 Ok(n) if n > most => {
                     return Err(bad(

@@ -47,11 +47,12 @@ pub fn from_patrolling_sim(
     steps: usize,
 ) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = omaco_graph::input::read_text(path, omaco_graph::input::MAX_TEXT_BYTES)
-        .map_err(|source| ScenarioError::Io {
+    let text = omaco_graph::input::read_text(path, omaco_graph::input::MAX_TEXT_BYTES).map_err(
+        |source| ScenarioError::Io {
             path: file.clone(),
             source,
-        })?;
+        },
+    )?;
     from_patrolling_sim_str(&text, &file, scale, periods, uavs, steps)
 }
 
@@ -106,6 +107,19 @@ pub fn from_patrolling_sim_str(
                 return Err(ScenarioError::BadPeriod {
                     at: at("periods"),
                     value: p,
+                });
+            }
+            // The same bounds as a scenario file's periods (costs stay representable).
+            if !(super::file::MIN_SECONDS..=super::file::MAX_SECONDS).contains(&p) {
+                return Err(ScenarioError::BadValue {
+                    at: at("periods"),
+                    message: format!(
+                        "period {} s is out of the range the costs can be computed in, \
+                         [{}, {}] s",
+                        omaco_graph::number(p),
+                        omaco_graph::number(super::file::MIN_SECONDS),
+                        omaco_graph::number(super::file::MAX_SECONDS)
+                    ),
                 });
             }
             p
@@ -300,6 +314,13 @@ mod tests {
         let s = from_patrolling_sim_str(&text, "grid", 100.0, PeriodRule::Fixed(600.0), 3, 500)
             .unwrap();
         assert!(s.periods.iter().all(|&p| p == 600.0));
+        let tiny = from_patrolling_sim_str(&text, "grid", 100.0, PeriodRule::Fixed(5e-324), 3, 500)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            tiny.contains("period 5e-324 s is out of the range"),
+            "{tiny}"
+        );
         let err = from_patrolling_sim_str(&text, "grid", 100.0, PeriodRule::Fixed(-1.0), 3, 500)
             .unwrap_err();
         assert!(matches!(err, ScenarioError::BadPeriod { .. }), "{err}");
