@@ -22,7 +22,7 @@ pub fn report(e: &Error) -> ExitCode {
 }
 
 /// Joins the lines of a message, dropping the source snippets some parsers add.
-fn one_line(s: &str) -> String {
+pub(crate) fn one_line(s: &str) -> String {
     let parts: Vec<&str> = s
         .lines()
         .map(str::trim)
