@@ -89,7 +89,7 @@ fn table_with(
             "q" => t.q = Some(real(&v)?),
             _ => {
                 return Err(PyTypeError::new_err(format!(
-                    "solve() got an unexpected keyword argument {key:?}; planner parameters: {}",
+                    "solve() got an unexpected keyword argument '{key}'; planner parameters: {}",
                     [COLONY_PARAMS, ROLLOUT_PARAMS].concat().join(", ")
                 )));
             }

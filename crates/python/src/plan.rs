@@ -290,7 +290,8 @@ impl PyPlan {
             self.file.planner.seed,
             self.file.uavs.len(),
             self.file.horizon,
-            m.j.map(|j| format!("{j:.4}")).unwrap_or_else(|| "inf".into()),
+            m.j.map(|j| format!("{j:.4}"))
+                .unwrap_or_else(|| "inf".into()),
             m.violations.len()
         )
     }

@@ -37,9 +37,7 @@ pub struct PyScenario {
 impl PyScenario {
     /// Discretises `scenario`; `source` names it in messages.
     pub fn new(scenario: Scenario, source: String) -> PyResult<Self> {
-        let problem = scenario
-            .problem()
-            .map_err(|e| errors::model(e, &source))?;
+        let problem = scenario.problem().map_err(|e| errors::model(e, &source))?;
         Ok(PyScenario {
             problem: Arc::new(problem),
             source,
@@ -446,7 +444,12 @@ impl PyScenario {
         if let Some(v) = t.iterations {
             d.set_item("iterations", v)?;
         }
-        for (k, v) in [("alpha", t.alpha), ("beta", t.beta), ("rho", t.rho), ("q", t.q)] {
+        for (k, v) in [
+            ("alpha", t.alpha),
+            ("beta", t.beta),
+            ("rho", t.rho),
+            ("q", t.q),
+        ] {
             if let Some(v) = v {
                 d.set_item(k, v)?;
             }
