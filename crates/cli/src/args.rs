@@ -232,6 +232,9 @@ pub struct SolveArgs {
     /// Constructions of a non-colony planner (random, markov, ...) [default: 1]
     #[arg(long, value_name = "R", value_parser = positive, allow_hyphen_values = true)]
     pub rollouts: Option<usize>,
+    /// Pheromone layout of a colony planner [default: scenario's solver.pheromone, then shared]
+    #[arg(long, value_enum, value_name = "LAYOUT")]
+    pub pheromone: Option<PheromoneArg>,
     /// Worker threads [default: one per core]; the plan does not depend on it
     #[arg(short = 'j', long, value_name = "T", value_parser = positive, allow_hyphen_values = true)]
     pub threads: Option<usize>,
@@ -271,6 +274,24 @@ pub struct EvaluateArgs {
     pub json: bool,
 }
 
+/// The two pheromone readings of `model.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PheromoneArg {
+    /// One pheromone on the edges of G for the whole fleet (the paper's (19)-(21))
+    Shared,
+    /// One pheromone layer per UAV
+    PerUav,
+}
+
+impl From<PheromoneArg> for omaco_model::Pheromone {
+    fn from(p: PheromoneArg) -> Self {
+        match p {
+            PheromoneArg::Shared => omaco_model::Pheromone::Shared,
+            PheromoneArg::PerUav => omaco_model::Pheromone::PerUav,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum TableFormat {
     Markdown,
@@ -300,6 +321,9 @@ pub struct CompareArgs {
     /// Constructions of the other planners [default: 1]
     #[arg(long, value_name = "R", value_parser = positive, allow_hyphen_values = true)]
     pub rollouts: Option<usize>,
+    /// Pheromone layout of the colony planners [default: scenario's, then shared]
+    #[arg(long, value_enum, value_name = "LAYOUT")]
+    pub pheromone: Option<PheromoneArg>,
     /// Worker threads [default: one per core]; results do not depend on it
     #[arg(short = 'j', long, value_name = "T", value_parser = positive, allow_hyphen_values = true)]
     pub threads: Option<usize>,

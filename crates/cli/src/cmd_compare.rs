@@ -25,6 +25,7 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
         ants: a.ants,
         iterations: a.iterations,
         rollouts: a.rollouts,
+        pheromone: a.pheromone.map(Into::into),
     };
     let mut planners: Vec<Box<dyn Planner>> = Vec::new();
     for name in &a.planners.0 {

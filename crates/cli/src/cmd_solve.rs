@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Error;
-use omaco_model::{PlanFile, PlannerInfo};
+use omaco_model::{PlanFile, PlannerInfo, RunHistory};
 
 use crate::args::SolveArgs;
 use crate::common::{self, Effort, Progress};
@@ -31,6 +31,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         ants: a.ants,
         iterations: a.iterations,
         rollouts: a.rollouts,
+        pheromone: a.pheromone.map(Into::into),
     };
     let planner = common::make_planner(&name, table, effort, from, &loaded.source)?;
     let colony = common::is_colony(planner.as_ref());
@@ -43,6 +44,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
                 "omaco: note: --ants and --iterations are for the colony planners; {name} \
                  ignores them (use --rollouts)"
             );
+        }
+        if !colony && a.pheromone.is_some() {
+            eprintln!("omaco: note: --pheromone is for the colony planners; {name} ignores it");
         }
     }
 
@@ -65,7 +69,11 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
             params: planner.params(),
         },
         outcome.history.forced_in_plan,
-    );
+    )
+    .with_history(RunHistory::new(
+        &outcome.history.best_per_iteration,
+        outcome.history.best_iteration,
+    ));
     file.write(&out).map_err(|e| match e {
         omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
         other => errors::plan_file(other),

@@ -83,6 +83,8 @@ pub struct Effort {
     pub ants: Option<usize>,
     pub iterations: Option<usize>,
     pub rollouts: Option<usize>,
+    /// `--pheromone`, for the colony planners.
+    pub pheromone: Option<omaco_model::Pheromone>,
 }
 
 /// The most ants a run may have: each ant holds a whole joint plan, and the solver
@@ -110,6 +112,9 @@ pub fn make_planner(
     }
     if effort.iterations.is_some() {
         table.iterations = effort.iterations;
+    }
+    if effort.pheromone.is_some() {
+        table.pheromone = effort.pheromone;
     }
     if let Some(ants) = table.ants.filter(|&a| a > MAX_ANTS) {
         let key = if effort.ants.is_some() {

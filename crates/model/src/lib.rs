@@ -30,5 +30,5 @@ pub use error::Error;
 pub use eval::{Costs, Evaluation, Evaluator, NodeStats, costs, evaluate};
 pub use instance::{CostSettings, Instance, Reading};
 pub use plan::Plan;
-pub use planfile::{PlanFile, PlannerInfo};
-pub use scenario::{Problem, Scenario, SolverTable};
+pub use planfile::{PlanFile, PlannerInfo, RunHistory};
+pub use scenario::{Pheromone, Problem, Scenario, SolverTable};

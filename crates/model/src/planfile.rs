@@ -101,6 +101,66 @@ pub struct Metrics {
     pub privacy: Option<Value>,
 }
 
+/// How the planner's run converged (optional: files written before it, and plans not made
+/// by a planner, have none). Lets a reader check the J after the first iteration and the
+/// iteration of the best (`model.md`) without rerunning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunHistory {
+    /// The best-so-far J after each iteration (or rollout); `null` where +infinity.
+    pub best_per_iteration: Vec<Option<f64>>,
+    /// J after the first iteration; `null` where +infinity.
+    pub first_iteration_j: Option<f64>,
+    /// The first 1-based iteration whose best-so-far J equals the final J.
+    pub best_iteration: usize,
+}
+
+impl RunHistory {
+    /// The history of a run from its best-so-far J per iteration and its iteration of the
+    /// best.
+    pub fn new(best_per_iteration: &[f64], best_iteration: usize) -> Self {
+        RunHistory {
+            best_per_iteration: best_per_iteration.iter().map(|&j| finite(j)).collect(),
+            first_iteration_j: best_per_iteration.first().and_then(|&j| finite(j)),
+            best_iteration,
+        }
+    }
+
+    /// Where the history contradicts itself or the plan's J (`j`, `None` for +infinity;
+    /// relative tolerance 1e-9, as [`PlanFile::mismatches`]).
+    pub fn mismatches(&self, j: Option<f64>) -> Vec<String> {
+        let mut out = Vec::new();
+        let h = &self.best_per_iteration;
+        let Some(&last) = h.last() else {
+            return out;
+        };
+        if h[0] != self.first_iteration_j {
+            out.push("history.first_iteration_j: not the first entry of best_per_iteration".into());
+        }
+        let close = match (last, j) {
+            (None, None) => true,
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0),
+            _ => false,
+        };
+        if !close {
+            out.push(format!(
+                "history.best_per_iteration: ends at {}, the plan's J is {}",
+                last.map_or("null".into(), |v| v.to_string()),
+                j.map_or("null".into(), |v| v.to_string())
+            ));
+        }
+        // The history's own final entry, bit for bit: the definition of `model.md`.
+        let first = h.iter().position(|&x| x == last).map_or(0, |i| i + 1);
+        if first != self.best_iteration {
+            out.push(format!(
+                "history.best_iteration: file says {}, the first iteration with the final J is \
+                 {first}",
+                self.best_iteration
+            ));
+        }
+        out
+    }
+}
+
 /// The whole plan file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanFile {
@@ -116,6 +176,8 @@ pub struct PlanFile {
     pub edges: Vec<[u32; 2]>,
     pub uavs: Vec<UavEntry>,
     pub metrics: Metrics,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<RunHistory>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -213,7 +275,14 @@ impl PlanFile {
                 })
                 .collect(),
             metrics,
+            history: None,
         }
+    }
+
+    /// The file with the run's history recorded.
+    pub fn with_history(mut self, history: RunHistory) -> Self {
+        self.history = Some(history);
+        self
     }
 
     pub fn plan(&self) -> Plan {
@@ -420,6 +489,9 @@ impl PlanFile {
                 claim.swaps, fresh.swaps
             ));
         }
+        if let Some(h) = &self.history {
+            out.extend(h.mismatches(fresh.j));
+        }
         out
     }
 
@@ -568,6 +640,34 @@ mod tests {
         f.edges = vec![[0, 3], [3, 1], [3, 2]];
         let err = f.instance("t").unwrap_err().to_string();
         assert!(err.contains("virtual node with 3 neighbours"), "{err}");
+    }
+
+    #[test]
+    fn history_is_optional_and_checked_against_the_plan() {
+        let f = tiny_file();
+        let inst = f.instance("t").unwrap();
+        let j = f.metrics.j.expect("finite J");
+        // Old files have no history; they read and write back without one.
+        let text = f.to_json_string();
+        assert!(!text.contains("\"history\""));
+        let back = PlanFile::from_json_str(&text, "t").unwrap();
+        assert_eq!(back.history, None);
+        let good = f
+            .clone()
+            .with_history(RunHistory::new(&[f64::INFINITY, j + 1.0, j, j], 3));
+        assert_eq!(good.history.as_ref().unwrap().first_iteration_j, None);
+        let back = PlanFile::from_json_str(&good.to_json_string(), "t").unwrap();
+        assert_eq!(back, good);
+        assert!(back.mismatches(&inst).is_empty(), "{:?}", back.mismatches(&inst));
+        // A wrong iteration of the best, or a history that ends elsewhere, is reported.
+        let wrong = f
+            .clone()
+            .with_history(RunHistory::new(&[j + 1.0, j, j], 3));
+        let m = wrong.mismatches(&inst);
+        assert!(m.iter().any(|s| s.starts_with("history.best_iteration")), "{m:?}");
+        let wrong = f.with_history(RunHistory::new(&[j + 1.0], 1));
+        let m = wrong.mismatches(&inst);
+        assert!(m.iter().any(|s| s.contains("ends at")), "{m:?}");
     }
 
     #[test]

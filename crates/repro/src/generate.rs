@@ -78,6 +78,65 @@ pub enum GenerateError {
     Graph(#[from] omaco_graph::Error),
 }
 
+/// Seeds of the generated layouts of the reproduction, fixed before any result was seen
+/// (`docs/reproduction.md` lists them).
+pub const LAYOUT_SEEDS: [u64; 10] = [101, 102, 103, 104, 105, 106, 107, 108, 109, 110];
+
+/// `base` with its task nodes moved to positions drawn uniformly (from `seed`) inside the
+/// bounding box of its own layout, everything else kept: periods, starts, fleet, horizon,
+/// costs, solver table. A complete graph stays complete; an edge list keeps its edges,
+/// with lengths from the new positions. A draw that the graph refuses (two nodes closer
+/// than one segment, which would make an edge of zero steps) is redrawn.
+pub fn relaid(base: &Scenario, seed: u64) -> Result<Scenario, GenerateError> {
+    let nodes = base.topology.nodes();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for n in nodes {
+        (x0, x1, y0, y1) = (x0.min(n.x), x1.max(n.x), y0.min(n.y), y1.max(n.y));
+    }
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let edges: Vec<EdgeInput> = base
+        .topology
+        .edges()
+        .iter()
+        .map(|e| EdgeInput {
+            a: e.a,
+            b: e.b,
+            length: None,
+        })
+        .collect();
+    for _attempt in 0..100 {
+        let moved: Vec<Node> = nodes
+            .iter()
+            .map(|n| Node {
+                id: n.id.clone(),
+                // Whole metres, as the hand-made layouts.
+                x: rng.random_range(x0..=x1).round(),
+                y: rng.random_range(y0..=y1).round(),
+            })
+            .collect();
+        let close = edges.iter().any(|e| {
+            let (a, b) = (&moved[e.a], &moved[e.b]);
+            (a.x - b.x).hypot(a.y - b.y) < base.segment_length
+        });
+        if close {
+            continue;
+        }
+        let topology = if base.complete {
+            Topology::complete(moved)?
+        } else {
+            Topology::new(moved, &edges)?
+        };
+        let mut s = base.clone();
+        s.name = format!("{}-layout-{seed}", base.name);
+        s.topology = topology;
+        return Ok(s);
+    }
+    Err(GenerateError::Spec(format!(
+        "no layout of {} from seed {seed} in 100 draws",
+        base.name
+    )))
+}
+
 /// Generates a scenario: δ = 40 m, v = 8 m/s, one start per UAV spread over the nodes,
 /// and one period for all nodes from a closed-walk estimate
 /// ([`omaco_model::scenario::import::auto_period`]: 1.5 × tour / M).
@@ -308,6 +367,39 @@ fn ring(spec: &Spec) -> (Vec<Node>, Vec<EdgeInput>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn relaid_layouts_keep_all_but_positions() {
+        for name in ["paper-complete-10", "paper-incomplete-15"] {
+            let base = Scenario::builtin(name).unwrap();
+            let a = relaid(&base, LAYOUT_SEEDS[0]).unwrap();
+            let again = relaid(&base, LAYOUT_SEEDS[0]).unwrap();
+            let b = relaid(&base, LAYOUT_SEEDS[1]).unwrap();
+            assert_eq!(a.topology.nodes(), again.topology.nodes());
+            assert_ne!(a.topology.nodes(), b.topology.nodes());
+            assert_eq!(a.periods, base.periods);
+            assert_eq!(a.starts, base.starts);
+            assert_eq!(a.steps, base.steps);
+            assert_eq!(a.complete, base.complete);
+            let pairs = |s: &Scenario| -> Vec<(usize, usize)> {
+                s.topology.edges().iter().map(|e| (e.a, e.b)).collect()
+            };
+            assert_eq!(pairs(&a), pairs(&base));
+            let (xs, ys): (Vec<f64>, Vec<f64>) =
+                base.topology.nodes().iter().map(|n| (n.x, n.y)).unzip();
+            let max = |v: &[f64]| v.iter().copied().fold(f64::MIN, f64::max);
+            let min = |v: &[f64]| v.iter().copied().fold(f64::MAX, f64::min);
+            for n in a.topology.nodes() {
+                assert!((min(&xs)..=max(&xs)).contains(&n.x), "{n:?}");
+                assert!((min(&ys)..=max(&ys)).contains(&n.y), "{n:?}");
+            }
+            for e in a.topology.edges() {
+                let (p, q) = (&a.topology.nodes()[e.a], &a.topology.nodes()[e.b]);
+                assert_eq!(e.length, (p.x - q.x).hypot(p.y - q.y));
+            }
+            a.problem().unwrap();
+        }
+    }
 
     #[test]
     fn every_kind_validates_and_round_trips() {

@@ -4,7 +4,7 @@
 //! runs, so an ablation is a loop over configurations.
 
 use omaco_graph::Arc;
-use omaco_model::{Costs, Plan, Problem, SolverTable};
+use omaco_model::{Costs, Pheromone, Plan, Problem, SolverTable};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
@@ -30,11 +30,21 @@ pub enum Deposit {
     PathLength,
 }
 
-/// One pheromone matrix per UAV (multi-colony) or one for the fleet.
+/// One pheromone matrix per UAV (multi-colony) or one for the fleet: the two readings
+/// of `model.md`, `pheromone = "per-uav"` and `"shared"` (the default).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Layout {
     PerUav,
     Shared,
+}
+
+impl From<Pheromone> for Layout {
+    fn from(p: Pheromone) -> Self {
+        match p {
+            Pheromone::Shared => Layout::Shared,
+            Pheromone::PerUav => Layout::PerUav,
+        }
+    }
 }
 
 /// Lower bound of the pheromone after evaporation (see `ColonyRun::deposit`).
@@ -139,7 +149,8 @@ pub struct ColonyConfig {
 }
 
 impl ColonyConfig {
-    /// OMACO: (17), R_j, target exclusion, Q/J, one matrix per UAV.
+    /// OMACO: (17), R_j, target exclusion, Q/J, one matrix shared by the fleet (the
+    /// literal reading of (19)–(21), `model.md`'s default).
     pub fn omaco() -> Self {
         ColonyConfig {
             name: "omaco".into(),
@@ -147,14 +158,14 @@ impl ColonyConfig {
             greedy: true,
             exclusion: true,
             deposit: Deposit::InverseCost,
-            layout: Layout::PerUav,
+            layout: Layout::Shared,
             params: ColonyParams::default(),
         }
     }
 
     /// Classic ACO (section 4.2, `model.md`): same numbers, η = 1/d, no R_j, no exclusion,
     /// the same J-based deposit. `model.md` lists no other difference, so the pheromone
-    /// layout is OMACO's (one matrix per UAV); a shared matrix is an ablation of its own.
+    /// layout is OMACO's (shared by default, per UAV as an option).
     pub fn aco() -> Self {
         ColonyConfig {
             name: "aco".into(),
@@ -162,7 +173,7 @@ impl ColonyConfig {
             greedy: false,
             exclusion: false,
             deposit: Deposit::InverseCost,
-            layout: Layout::PerUav,
+            layout: Layout::Shared,
             params: ColonyParams::default(),
         }
     }
@@ -170,6 +181,19 @@ impl ColonyConfig {
     pub fn with_params(mut self, params: ColonyParams) -> Self {
         self.params = params;
         self
+    }
+
+    pub fn with_layout(mut self, layout: Layout) -> Self {
+        self.layout = layout;
+        self
+    }
+
+    /// The numbers and the pheromone layout of a scenario's `[solver]` table over this
+    /// configuration.
+    pub fn with_table(self, table: &SolverTable) -> Self {
+        let layout = table.pheromone.map_or(self.layout, Layout::from);
+        self.with_params(ColonyParams::from_table(table))
+            .with_layout(layout)
     }
 
     /// The parameters as the plan file records them.
@@ -457,7 +481,6 @@ impl<'p> ColonyRun<'p> {
             slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
         });
         // Sequential, in ant order: the result never depends on the thread count.
-        let mut improved = false;
         for slot in &self.slots {
             let s = slot.builder.stats();
             self.history.forced_total += s.forced;
@@ -469,13 +492,9 @@ impl<'p> ColonyRun<'p> {
             {
                 self.best = Some((slot.costs, s));
                 self.best_paths.copy_from_slice(slot.builder.flat_paths());
-                improved = true;
             }
         }
         self.iteration += 1;
-        if improved {
-            self.history.best_iteration = self.iteration;
-        }
         self.deposit();
         let best_j = self.best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
         self.history.best_per_iteration.push(best_j);
@@ -520,6 +539,7 @@ impl<'p> ColonyRun<'p> {
         let k = self.problem.instance.horizon;
         let (costs, stats) = self.best.expect("finish after at least one iteration");
         let mut history = self.history;
+        history.best_iteration = History::iteration_of_best(&history.best_per_iteration, costs.j);
         history.forced_in_plan = stats.forced;
         history.uncovered_in_plan = stats.uncovered;
         history.taboo_released = stats.taboo_released;

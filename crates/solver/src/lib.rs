@@ -54,7 +54,9 @@ impl Observer for Silent {}
 pub struct History {
     /// Best J so far after each iteration (+infinity while no finite J was found).
     pub best_per_iteration: Vec<f64>,
-    /// The 1-based iteration at which the returned plan was first found.
+    /// The iteration of the best (`model.md`): the first (1-based) iteration whose
+    /// best-so-far J equals the returned plan's J; later changes that keep J (a lower J1,
+    /// a clean plan over an unclean one of the same J) do not move it.
     pub best_iteration: usize,
     /// Constructions (ants × iterations, or rollouts).
     pub constructions: usize,
@@ -68,6 +70,17 @@ pub struct History {
     pub taboo_released: usize,
     /// Decisions of the returned plan where the lock was dropped.
     pub lock_released: usize,
+}
+
+impl History {
+    /// The first 1-based iteration whose best-so-far J equals `final_j` (0 when none does,
+    /// which a planner's own history never gives: its last entry is `final_j`).
+    pub fn iteration_of_best(best_per_iteration: &[f64], final_j: f64) -> usize {
+        best_per_iteration
+            .iter()
+            .position(|&j| j == final_j)
+            .map_or(0, |i| i + 1)
+    }
 }
 
 /// A planner's answer.
@@ -105,10 +118,9 @@ pub fn names() -> Vec<&'static str> {
 
 /// The planner called `name`, configured by a scenario's `[solver]` table.
 pub fn by_name(name: &str, table: &SolverTable) -> Result<Box<dyn Planner>, Error> {
-    let params = ColonyParams::from_table(table);
     Ok(match name {
-        "omaco" => Box::new(Colony::new(ColonyConfig::omaco().with_params(params))),
-        "aco" => Box::new(Colony::new(ColonyConfig::aco().with_params(params))),
+        "omaco" => Box::new(Colony::new(ColonyConfig::omaco().with_table(table))),
+        "aco" => Box::new(Colony::new(ColonyConfig::aco().with_table(table))),
         other => {
             if let Some(p) = planners::lookup(other, table) {
                 return Ok(p);

@@ -27,7 +27,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::{Scenario, SolverTable};
+use super::{Pheromone, Scenario, SolverTable};
 use crate::{CostSettings, Reading};
 
 /// The most steps a horizon may have; larger values are refused before anything is
@@ -406,6 +406,8 @@ struct RawSolver {
     rho: Option<Spanned<f64>>,
     #[serde(default)]
     q: Option<Spanned<f64>>,
+    #[serde(default)]
+    pheromone: Option<Spanned<String>>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1232,6 +1234,18 @@ fn convert_solver(src: &Source<'_>, raw: &RawSolver) -> Result<SolverTable, Scen
     table.beta = real("beta", &raw.beta, non_negative, "finite and >= 0")?;
     table.rho = real("rho", &raw.rho, |v| v > 0.0 && v <= 1.0, "in (0, 1]")?;
     table.q = real("q", &raw.q, check_positive, "finite and > 0")?;
+    if let Some(p) = &raw.pheromone {
+        table.pheromone = Some(Pheromone::parse(p.get_ref()).ok_or_else(|| {
+            bad(
+                "pheromone",
+                p.span(),
+                format!(
+                    "pheromone must be \"shared\" or \"per-uav\", found {:?}",
+                    p.get_ref()
+                ),
+            )
+        })?);
+    }
     Ok(table)
 }
 
@@ -1356,6 +1370,9 @@ impl Scenario {
                 if let Some(v) = value {
                     let _ = writeln!(out, "{key} = {}", float(v));
                 }
+            }
+            if let Some(p) = s.pheromone {
+                let _ = writeln!(out, "pheromone = {}", quote(p.as_str()));
             }
         }
         let _ = writeln!(out, "\n[graph]");
@@ -1577,6 +1594,7 @@ period = 300.0
             beta: Some(4.0),
             rho: Some(0.3),
             q: Some(10.0),
+            pheromone: Some(Pheromone::PerUav),
         };
         s.periods[1] = 0.1 + 0.2;
         let text = s.to_toml_string();
@@ -2169,6 +2187,8 @@ period = 300.0
             ("beta = nan", "solver.beta"),
             ("q = 0.0", "solver.q"),
             ("name = \"\"", "solver.name"),
+            ("pheromone = \"both\"", "solver.pheromone"),
+            ("pheromone = \"Shared\"", "solver.pheromone"),
         ] {
             check(
                 &with(table),
@@ -2181,6 +2201,14 @@ period = 300.0
             Scenario::from_toml_str(&with("name = \"aco\"\nseed = 3\nrho = 1.0"), FILE).unwrap();
         assert_eq!(s.solver.name.as_deref(), Some("aco"));
         assert_eq!((s.solver.seed, s.solver.rho), (Some(3), Some(1.0)));
+        assert_eq!(s.solver.pheromone, None);
+        for p in Pheromone::ALL {
+            let text = with(&format!("pheromone = \"{}\"", p.as_str()));
+            let s = Scenario::from_toml_str(&text, FILE).unwrap();
+            assert_eq!(s.solver.pheromone, Some(p));
+        }
+        let err = Scenario::from_toml_str(&with("pheromone = \"both\""), FILE).unwrap_err();
+        assert!(err.to_string().contains("\"shared\" or \"per-uav\""), "{err}");
         check(
             &with("seed = -1"),
             |e| matches!(e, ScenarioError::Syntax { .. }),

@@ -22,6 +22,37 @@ pub struct SolverTable {
     pub beta: Option<f64>,
     pub rho: Option<f64>,
     pub q: Option<f64>,
+    /// The pheromone layout of the colony planners (`model.md`); `None` is the default,
+    /// [`Pheromone::Shared`].
+    pub pheromone: Option<Pheromone>,
+}
+
+/// How a colony keeps its pheromone (`model.md`, "Pheromone layout").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pheromone {
+    /// One τ on the edges of G for the whole fleet: the literal reading of (19)–(21).
+    #[default]
+    Shared,
+    /// One τ per UAV: UAV m reads and marks only its own layer.
+    PerUav,
+}
+
+impl Pheromone {
+    /// Both readings, the default first.
+    pub const ALL: [Pheromone; 2] = [Pheromone::Shared, Pheromone::PerUav];
+
+    /// The name used in scenario files, plan files and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Pheromone::Shared => "shared",
+            Pheromone::PerUav => "per-uav",
+        }
+    }
+
+    /// The reading called `s`, if any.
+    pub fn parse(s: &str) -> Option<Self> {
+        Pheromone::ALL.into_iter().find(|p| p.as_str() == s)
+    }
 }
 
 /// A validated scenario (see `shared/spec/scenario-format.md`).

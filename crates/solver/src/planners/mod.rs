@@ -219,7 +219,6 @@ where
                 .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
             {
                 best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
-                history.best_iteration = start + z + 1;
             }
             let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
             history.best_per_iteration.push(best_j);
@@ -228,6 +227,7 @@ where
         start += n;
     }
     let (costs, flat, stats) = best.expect("at least one rollout ran");
+    history.best_iteration = History::iteration_of_best(&history.best_per_iteration, costs.j);
     history.forced_in_plan = stats.forced;
     history.uncovered_in_plan = stats.uncovered;
     history.taboo_released = stats.taboo_released;
