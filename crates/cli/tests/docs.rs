@@ -253,7 +253,10 @@ fn documented_sessions_are_what_the_commands_print() {
             }
         }
     }
-    assert!(checked >= 10, "only {checked} documented commands were found");
+    assert!(
+        checked >= 10,
+        "only {checked} documented commands were found"
+    );
     if update {
         return;
     }
@@ -297,7 +300,10 @@ fn the_matcher_is_strict_outside_ellipses_and_timings() {
         normalise(&table("0.19", "89.7"))
     );
     assert_eq!(
-        rewrite(&s(&["h", "1", "...", "9"]), &s(&["h", "1", "2", "3", "8", "9"])),
+        rewrite(
+            &s(&["h", "1", "...", "9"]),
+            &s(&["h", "1", "2", "3", "8", "9"])
+        ),
         s(&["h", "1", "...", "9"])
     );
 }

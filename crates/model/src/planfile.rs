@@ -658,13 +658,18 @@ mod tests {
         assert_eq!(good.history.as_ref().unwrap().first_iteration_j, None);
         let back = PlanFile::from_json_str(&good.to_json_string(), "t").unwrap();
         assert_eq!(back, good);
-        assert!(back.mismatches(&inst).is_empty(), "{:?}", back.mismatches(&inst));
+        assert!(
+            back.mismatches(&inst).is_empty(),
+            "{:?}",
+            back.mismatches(&inst)
+        );
         // A wrong iteration of the best, or a history that ends elsewhere, is reported.
-        let wrong = f
-            .clone()
-            .with_history(RunHistory::new(&[j + 1.0, j, j], 3));
+        let wrong = f.clone().with_history(RunHistory::new(&[j + 1.0, j, j], 3));
         let m = wrong.mismatches(&inst);
-        assert!(m.iter().any(|s| s.starts_with("history.best_iteration")), "{m:?}");
+        assert!(
+            m.iter().any(|s| s.starts_with("history.best_iteration")),
+            "{m:?}"
+        );
         let wrong = f.with_history(RunHistory::new(&[j + 1.0], 1));
         let m = wrong.mismatches(&inst);
         assert!(m.iter().any(|s| s.contains("ends at")), "{m:?}");

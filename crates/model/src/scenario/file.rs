@@ -2208,7 +2208,10 @@ period = 300.0
             assert_eq!(s.solver.pheromone, Some(p));
         }
         let err = Scenario::from_toml_str(&with("pheromone = \"both\""), FILE).unwrap_err();
-        assert!(err.to_string().contains("\"shared\" or \"per-uav\""), "{err}");
+        assert!(
+            err.to_string().contains("\"shared\" or \"per-uav\""),
+            "{err}"
+        );
         check(
             &with("seed = -1"),
             |e| matches!(e, ScenarioError::Syntax { .. }),
