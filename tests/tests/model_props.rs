@@ -321,17 +321,11 @@ proptest! {
     fn swaps_are_the_pairwise_crossings((sc, plan) in scenario_and_walk()) {
         let r = check(&sc.instance, &plan);
         let p = &plan.paths;
-        // Steps (0-based) at which some node holds two UAVs: there the checker's swap
-        // count is known to be incomplete (see `swap_from_a_shared_base_is_counted`).
-        let shared = |k0: usize| {
-            let mut seen = BTreeSet::new();
-            !p.iter().all(|q| seen.insert(q[k0]))
-        };
+        // Every step, those where a node holds two UAVs included (a shared base at k = 1,
+        // or a plan that breaks (2)): `swap_from_a_shared_base_is_counted` pins the case
+        // that was once missed.
         let mut want = BTreeSet::new();
         for k0 in 0..sc.instance.horizon - 1 {
-            if shared(k0) {
-                continue;
-            }
             for a in 0..p.len() {
                 for b in a + 1..p.len() {
                     if p[a][k0] != p[a][k0 + 1] && p[a][k0] == p[b][k0 + 1] && p[a][k0 + 1] == p[b][k0] {
@@ -343,7 +337,6 @@ proptest! {
         let got: BTreeSet<(usize, [usize; 2])> = r
             .swaps
             .iter()
-            .filter(|s| !shared(s.step - 1))
             .map(|s| {
                 let mut u = s.uavs;
                 u.sort_unstable();
@@ -410,12 +403,12 @@ const A: u32 = 0;
 const B: u32 = 1;
 const C: u32 = 2;
 
-/// BUG in `check` (crates/model/src/check.rs, swap detection): the departure tables
-/// `dep_stamp` / `dep_to` / `dep_who` keep one departure per node and step, so where two
-/// UAVs leave one node at one step (always possible at k = 1 from a shared base, which
-/// (2) allows) the later UAV overwrites the earlier one and a swap with the earlier one is
-/// missed. Here UAVs 2 and 3 share base B; UAV 2 flies B -> A while UAV 1 flies A -> B on
-/// the same segment between steps 1 and 2. The plan is otherwise feasible.
+/// Regression (fixed): swap detection once kept one departure per node and step, so where
+/// two UAVs leave one node at one step (always possible at k = 1 from a shared base, which
+/// (2) allows) the later UAV hid the earlier one and a swap with the earlier one was
+/// missed. The checker now lists every departure of a node. Here UAVs 2 and 3 share base
+/// B; UAV 2 flies B -> A while UAV 1 flies A -> B on the same segment between steps 1 and
+/// 2. The plan is otherwise feasible.
 #[test]
 
 fn swap_from_a_shared_base_is_counted() {
@@ -432,8 +425,8 @@ fn swap_from_a_shared_base_is_counted() {
     assert_eq!(r.swaps[0].step, 1);
 }
 
-/// The same crossing is found when the order of the two base UAVs is reversed (the
-/// overwrite then keeps the right departure): the bug above depends on UAV order.
+/// The same crossing is found when the order of the two base UAVs is reversed (the old
+/// bug depended on UAV order).
 #[test]
 fn swap_from_a_shared_base_found_in_the_other_order() {
     let inst = line3(2, vec![A, B, B]);
@@ -443,12 +436,12 @@ fn swap_from_a_shared_base_found_in_the_other_order() {
     assert_eq!(r.swaps.len(), 1, "{:?}", r.swaps);
 }
 
-/// BUG (plans that break (4)): `check` judges (2), (3) and swaps, and `evaluate` / `costs`
-/// feed visits, only over `Plan::horizon()`, the length of the *shortest* path, while the
-/// tails use `instance.horizon`. With UAV 1's path cut to one step, the checker reports
-/// task node B as never visited although UAV 2 is there at steps 2 and 4, and the
-/// evaluator ignores every visit after step 1 (visits [1, 0, 1] instead of [2, 2, 1]).
-/// The literal form judges every step k = 1..K of every path.
+/// Regression (fixed; plans that break (4)): `check` once judged (2), (3) and swaps, and
+/// the evaluator fed visits, only over the length of the *shortest* path, while the tails
+/// used `instance.horizon`. With UAV 1's path cut to one step, task node B was reported as
+/// never visited although UAV 2 is there at steps 2 and 4, and every visit after step 1
+/// was ignored (visits [1, 0, 1] instead of [2, 2, 1]). The literal form judges every step
+/// k = 1..K of every path, and so does the checker now.
 #[test]
 
 fn ragged_paths_are_judged_over_all_k_steps() {
@@ -489,4 +482,31 @@ fn ragged_paths_in_the_literal_form() {
             .collect()
     );
     assert!(!v.iter().any(|v| v.constraint == Constraint::Coverage));
+}
+
+/// A path longer than K: what it holds after step K (a stay, a jump, a node that does not
+/// exist) is no position of the plan. The checker reports the length once under (4) and
+/// judges (4) and (6) over steps 1..=K only, as the literal form does.
+#[test]
+fn long_paths_are_judged_up_to_step_k() {
+    let inst = line3(3, vec![A, C]);
+    let plan = Plan::new(vec![vec![A, B, C, C, A, 99], vec![C, B, A]]);
+    let r = check(&inst, &plan);
+    let d = dense_violations(&inst, &plan);
+    assert_eq!(r.count(Constraint::Motion), 0, "{:?}", r.violations);
+    assert_eq!(
+        keys(&r.violations, Constraint::Motion),
+        keys(&d, Constraint::Motion)
+    );
+    // Exactly one (4): the path's length, with no step; node 99 after K is not judged.
+    assert_eq!(
+        keys(&r.violations, Constraint::OnePosition),
+        [(None, Some(1))].into_iter().collect()
+    );
+    assert!(
+        keys(&d, Constraint::OnePosition)
+            .iter()
+            .all(|(step, _)| step.is_none_or(|s| s <= 3)),
+        "{d:?}"
+    );
 }

@@ -141,7 +141,9 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
                 format!("path has {} positions; the horizon is {k} steps", p.len()),
             );
         }
-        for (k0, &v) in p.iter().enumerate() {
+        // Steps 1..=K only, as the literal form: a longer path is reported once above,
+        // and what it holds after step K is no position of the plan.
+        for (k0, &v) in p.iter().enumerate().take(k) {
             if v as usize >= n {
                 push(
                     Constraint::OnePosition,
@@ -171,7 +173,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             }
         }
         let valid = |v: u32| (v as usize) < n;
-        for k0 in 1..p.len() {
+        for k0 in 1..p.len().min(k) {
             let (a, b) = (p[k0 - 1], p[k0]);
             if !valid(a) || !valid(b) {
                 continue;

@@ -646,16 +646,21 @@ mod tests {
     fn history_is_optional_and_checked_against_the_plan() {
         let f = tiny_file();
         let inst = f.instance("t").unwrap();
-        let j = f.metrics.j.expect("finite J");
+        // The file writes +infinity as null; the history compares like for like.
+        let j = f.metrics.j.unwrap_or(f64::INFINITY);
         // Old files have no history; they read and write back without one.
         let text = f.to_json_string();
-        assert!(!text.contains("\"history\""));
+        assert!(!text.contains("\"best_per_iteration\""));
         let back = PlanFile::from_json_str(&text, "t").unwrap();
         assert_eq!(back.history, None);
+        assert_eq!(
+            RunHistory::new(&[f64::INFINITY, 1.0], 2).first_iteration_j,
+            None
+        );
         let good = f
             .clone()
-            .with_history(RunHistory::new(&[f64::INFINITY, j + 1.0, j, j], 3));
-        assert_eq!(good.history.as_ref().unwrap().first_iteration_j, None);
+            .with_history(RunHistory::new(&[5.0, 3.0, j, j], 3));
+        assert_eq!(good.history.as_ref().unwrap().first_iteration_j, Some(5.0));
         let back = PlanFile::from_json_str(&good.to_json_string(), "t").unwrap();
         assert_eq!(back, good);
         assert!(
@@ -670,7 +675,7 @@ mod tests {
             m.iter().any(|s| s.starts_with("history.best_iteration")),
             "{m:?}"
         );
-        let wrong = f.with_history(RunHistory::new(&[j + 1.0], 1));
+        let wrong = f.with_history(RunHistory::new(&[5.0], 1));
         let m = wrong.mismatches(&inst);
         assert!(m.iter().any(|s| s.contains("ends at")), "{m:?}");
     }
