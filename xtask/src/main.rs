@@ -5,6 +5,8 @@
 //!   into `docs/reproduction.md`, `docs/privacy.md` and `docs/figures/`.
 //! - `bench [--quick] [--no-doc]`: the performance targets, measured, written to
 //!   `docs/performance.md`.
+//! - `docs`: rewrites every command session of `README.md` and `docs/*.md` from real runs
+//!   (`UPDATE_DOCS=1` on `crates/cli/tests/docs.rs`, which fails on drift without it).
 
 use std::path::{Path, PathBuf};
 
@@ -24,7 +26,8 @@ fn usage() -> &'static str {
     "usage: cargo xtask <task>\n\
      tasks:\n  \
      reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
-     bench [--quick] [--no-doc]\n"
+     bench [--quick] [--no-doc]\n  \
+     docs\n"
 }
 
 fn main() -> Result<()> {
@@ -38,6 +41,7 @@ fn main() -> Result<()> {
         "reproduce-paper" => reproduce::run(&root(), &rest),
         "bench" => bench::run(&root(), &rest),
         "bench-child" => bench::child(&rest),
+        "docs" => docs(&root()),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())
@@ -52,4 +56,20 @@ pub(crate) fn value<'a>(args: &'a [String], i: &mut usize, name: &str) -> Result
     args.get(*i)
         .map(String::as_str)
         .with_context(|| format!("{name} needs a value"))
+}
+
+/// `cargo xtask docs`: the documented sessions rewritten by the test that checks them.
+fn docs(root: &Path) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args(["test", "-p", "omaco-cli", "--test", "docs"])
+        .env("UPDATE_DOCS", "1")
+        .current_dir(root)
+        .status()
+        .context("cannot run cargo test")?;
+    if !status.success() {
+        bail!("the docs test failed while rewriting: {status}");
+    }
+    println!("rewrote the command sessions of README.md and docs/; review `git diff`");
+    Ok(())
 }

@@ -13,6 +13,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         seeds: 30,
         quick: false,
         commit: commit(root),
+        layout_seeds: 10,
     };
     let mut publish = false;
     let mut seeds_given = false;
@@ -39,6 +40,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     if opts.quick && !seeds_given {
         opts.seeds = 3;
     }
+    // Fewer seeds on each of the 20 generated layouts than on the hand-made ones (the
+    // report says how many), so that the whole run stays within minutes.
+    opts.layout_seeds = opts.layout_seeds.min(opts.seeds);
     eprintln!(
         "reproduce-paper: {} seeds{}, output in {}",
         opts.seeds,

@@ -10,14 +10,15 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use omaco_model::planfile::{PlanFile, PlannerInfo};
+use omaco_model::planfile::{PlanFile, PlannerInfo, RunHistory};
 use omaco_model::scenario::import::{PeriodRule, from_patrolling_sim_str};
-use omaco_model::{Problem, Scenario};
+use omaco_model::{Pheromone, Problem, Scenario};
 use omaco_solver::{
     Colony, ColonyConfig, ColonyParams, Deposit, Heuristic, Layout, Planner, by_name,
 };
 
 use crate::figures::{self, FigureError};
+use crate::generate::{LAYOUT_SEEDS, relaid};
 use crate::paper;
 use crate::runs::{Run, median_run, run_seeds};
 use crate::stats::{Summary, mann_whitney};
@@ -34,6 +35,9 @@ pub struct Options {
     pub quick: bool,
     /// The commit that produced the outputs, written into the report.
     pub commit: Option<String>,
+    /// Seeds 1..=layout_seeds on each generated layout (fewer than `seeds`, to keep the
+    /// whole run within minutes).
+    pub layout_seeds: usize,
 }
 
 /// Why the reproduction stopped.
@@ -54,6 +58,8 @@ pub enum ReproError {
     Model(#[from] omaco_model::Error),
     #[error(transparent)]
     Graph(#[from] omaco_graph::Error),
+    #[error(transparent)]
+    Generate(#[from] crate::generate::GenerateError),
     #[error("{0}")]
     Other(String),
 }
@@ -142,6 +148,54 @@ fn colony_table(s: &Scenario, quick: bool) -> omaco_model::SolverTable {
     t
 }
 
+/// `t` with the pheromone reading `p`.
+fn reading(t: &omaco_model::SolverTable, p: Pheromone) -> omaco_model::SolverTable {
+    omaco_model::SolverTable {
+        pheromone: Some(p),
+        ..t.clone()
+    }
+}
+
+/// OMACO and ACO on both paper scenarios under one pheromone reading.
+struct Main {
+    pheromone: Pheromone,
+    om_c: Vec<Run>,
+    ac_c: Vec<Run>,
+    om_i: Vec<Run>,
+    ac_i: Vec<Run>,
+}
+
+fn main_runs(
+    pc: &Problem,
+    pi: &Problem,
+    table_c: &omaco_model::SolverTable,
+    table_i: &omaco_model::SolverTable,
+    pheromone: Pheromone,
+    seeds: &[u64],
+) -> Result<Main, ReproError> {
+    let (tc, ti) = (reading(table_c, pheromone), reading(table_i, pheromone));
+    Ok(Main {
+        pheromone,
+        om_c: run_seeds(pc, by_name("omaco", &tc)?.as_ref(), seeds)?,
+        ac_c: run_seeds(pc, by_name("aco", &tc)?.as_ref(), seeds)?,
+        om_i: run_seeds(pi, by_name("omaco", &ti)?.as_ref(), seeds)?,
+        ac_i: run_seeds(pi, by_name("aco", &ti)?.as_ref(), seeds)?,
+    })
+}
+
+impl Main {
+    fn claims(&self, pc: &Problem, pi: &Problem) -> Claims {
+        claims(
+            &self.om_c,
+            &self.ac_c,
+            &self.om_i,
+            &self.ac_i,
+            &pc.instance.periods,
+            &pi.instance.periods,
+        )
+    }
+}
+
 fn builtin(name: &str) -> Result<Scenario, ReproError> {
     Scenario::builtin(name).ok_or_else(|| ReproError::Other(format!("no built-in scenario {name}")))
 }
@@ -164,21 +218,28 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
     let table_i = colony_table(&incomplete, opts.quick);
 
     log(&format!(
-        "main runs: OMACO and ACO, 2 scenarios, {} seeds",
+        "main runs: OMACO and ACO, 2 scenarios, both pheromone readings, {} seeds",
         seeds.len()
     ));
-    let om_c = run_seeds(&pc, by_name("omaco", &table_c)?.as_ref(), &seeds)?;
-    let ac_c = run_seeds(&pc, by_name("aco", &table_c)?.as_ref(), &seeds)?;
-    let om_i = run_seeds(&pi, by_name("omaco", &table_i)?.as_ref(), &seeds)?;
-    let ac_i = run_seeds(&pi, by_name("aco", &table_i)?.as_ref(), &seeds)?;
-    for r in [&om_c, &ac_c, &om_i, &ac_i] {
-        ctx.count(r);
+    let mains: Vec<Main> = Pheromone::ALL
+        .into_iter()
+        .map(|p| main_runs(&pc, &pi, &table_c, &table_i, p, &seeds))
+        .collect::<Result<_, _>>()?;
+    for m in &mains {
+        for r in [&m.om_c, &m.ac_c, &m.om_i, &m.ac_i] {
+            ctx.count(r);
+        }
     }
-
+    // Tables 3 and 4 and the figures show the default (shared) reading.
+    let Main {
+        om_c, ac_c, om_i, ..
+    } = &mains[0];
+    let (om_c, ac_c, om_i) = (om_c.as_slice(), ac_c.as_slice(), om_i.as_slice());
     log("plan files and runs.csv");
     let mut runs_csv = Table::new([
         "scenario",
         "planner",
+        "pheromone",
         "seed",
         "j1",
         "j2",
@@ -195,16 +256,27 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
         "millis",
         "plan",
     ]);
-    for (problem, table, runs) in [
-        (&pc, &table_c, &om_c),
-        (&pc, &table_c, &ac_c),
-        (&pi, &table_i, &om_i),
-        (&pi, &table_i, &ac_i),
-    ] {
-        let planner = by_name(&runs[0].planner, table)?;
+    let mut written = Vec::new();
+    for m in &mains {
+        let (tc, ti) = (
+            reading(&table_c, m.pheromone),
+            reading(&table_i, m.pheromone),
+        );
+        written.push((&pc, tc.clone(), &m.om_c, m.pheromone));
+        written.push((&pc, tc, &m.ac_c, m.pheromone));
+        written.push((&pi, ti.clone(), &m.om_i, m.pheromone));
+        written.push((&pi, ti, &m.ac_i, m.pheromone));
+    }
+    for (problem, table, runs, pheromone) in written {
+        let planner = by_name(&runs[0].planner, &table)?;
         for r in runs {
+            // The default reading keeps the file names of earlier reports.
+            let suffix = match pheromone {
+                Pheromone::Shared => String::new(),
+                other => format!("-{}", other.as_str()),
+            };
             let rel = format!(
-                "plans/{}/{}-seed-{}.json",
+                "plans/{}/{}{suffix}-seed-{}.json",
                 problem.scenario.name, r.planner, r.seed
             );
             let path = ctx.out.join(&rel);
@@ -220,13 +292,18 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
                     params: planner.params(),
                 },
                 r.outcome.history.forced_in_plan,
-            );
+            )
+            .with_history(RunHistory::new(
+                &r.outcome.history.best_per_iteration,
+                r.outcome.history.best_iteration,
+            ));
             file.write(&path)
                 .map_err(|e| ReproError::Other(e.to_string()))?;
             ctx.files.push(path);
             runs_csv.row([
                 problem.scenario.name.clone(),
                 r.planner.clone(),
+                pheromone.as_str().to_string(),
                 r.seed.to_string(),
                 format!("{}", r.outcome.costs.j1),
                 format!("{}", r.outcome.costs.j2),
@@ -253,16 +330,18 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
     table1(&mut ctx, &complete, &table_c)?;
     periods_table(&mut ctx, "table2", &complete, &paper::TABLE2)?;
     periods_table(&mut ctx, "table5", &incomplete, &paper::TABLE5)?;
-    let t3 = table3(&om_c, &ac_c, &pc);
+    let t3 = table3(om_c, ac_c, &pc);
     ctx.table("table3", &t3)?;
-    let t4 = table4(&om_c, &ac_c);
+    let t4 = table4(om_c, ac_c);
     ctx.table("table4", &t4)?;
+    let t4_per_uav = table4(&mains[1].om_c, &mains[1].ac_c);
+    ctx.table("table4-per-uav", &t4_per_uav)?;
 
     log("figures 3-11");
     let caption =
         |what: &str, r: &Run, n: usize| format!("{what} (seed {}, median J of {n} seeds)", r.seed);
     let n = seeds.len();
-    let (mo_c, ma_c, mo_i) = (median_run(&om_c), median_run(&ac_c), median_run(&om_i));
+    let (mo_c, ma_c, mo_i) = (median_run(om_c), median_run(ac_c), median_run(om_i));
     let w = figures::graph(
         &pc.instance,
         "Fig. 3: complete graph after discretisation",
@@ -334,15 +413,23 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
     ctx.figure(w);
 
     log("claims");
-    let claims = claims(
-        &om_c,
-        &ac_c,
-        &om_i,
-        &ac_i,
-        &pc.instance.periods,
-        &pi.instance.periods,
-    );
-    ctx.table("claims", &claims.table)?;
+    let readings: Vec<(Pheromone, Claims)> = mains
+        .iter()
+        .map(|m| (m.pheromone, m.claims(&pc, &pi)))
+        .collect();
+    for (p, c) in &readings {
+        ctx.table(&format!("claims-{}", p.as_str()), &c.table)?;
+    }
+
+    let layout_seeds: Vec<u64> = (1..=opts.layout_seeds.max(1) as u64).collect();
+    log(&format!(
+        "claims on {} generated layouts per scenario, both readings, {} seeds each",
+        LAYOUT_SEEDS.len(),
+        layout_seeds.len()
+    ));
+    let layouts = generated_layouts(&mut ctx, &complete, &incomplete, opts.quick, &layout_seeds)?;
+    let claims = claims_summary(&readings, &layouts, seeds.len());
+    ctx.table("claims", &claims)?;
 
     log("ablation");
     let ablation_seeds: Vec<u64> = seeds.clone();
@@ -375,7 +462,11 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
         &ReportParts {
             t3: &t3,
             t4: &t4,
+            t4_per_uav: &t4_per_uav,
             claims: &claims,
+            readings: &readings,
+            layouts: &layouts,
+            layout_seeds: layout_seeds.len(),
             ablation: &ablation,
             sens: &sens,
             planners: &planners,
@@ -612,6 +703,8 @@ struct Claims {
     table: Table,
     /// (id such as "1" or "1b", claim, verdict)
     verdicts: Vec<(String, String, Verdict)>,
+    /// The paper's figure for each claim, in the order of `verdicts`.
+    papers: Vec<String>,
 }
 
 fn share(v: &[f64], f: impl Fn(f64) -> bool) -> f64 {
@@ -628,8 +721,10 @@ fn claims(
 ) -> Claims {
     let mut table = Table::new(["claim", "paper", "ours (over seeds)", "test", "verdict"]);
     let mut verdicts = Vec::new();
+    let mut papers = Vec::new();
     let n = om_c.len().min(ac_c.len());
     let mut add = |claim: &str, paper: &str, ours: String, test: String, v: Verdict| {
+        papers.push(paper.to_string());
         table.row([
             claim.to_string(),
             paper.to_string(),
@@ -799,7 +894,133 @@ fn claims(
         tested(hr && hf),
     );
     let _ = ac_i;
-    Claims { table, verdicts }
+    Claims {
+        table,
+        verdicts,
+        papers,
+    }
+}
+
+/// The claims on the generated layouts: the layouts themselves and, per reading, how many
+/// layout pairs (complete and incomplete drawn from one seed) each claim holds on.
+struct Layouts {
+    list: Table,
+    /// Per reading, per claim id: the layouts on which it holds, and those on which it is
+    /// inconclusive.
+    holds: Vec<(Pheromone, Vec<(String, usize, usize)>)>,
+}
+
+fn layout_row(s: &Scenario, seed: u64) -> [String; 6] {
+    let t = &s.topology;
+    let lengths: Vec<f64> = t.edges().iter().map(|e| e.length).collect();
+    let nodes = t.nodes();
+    let nearest: Vec<f64> = nodes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            nodes
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, b)| omaco_graph::euclid(a, b))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let l = Summary::of(&lengths);
+    [
+        s.name.clone(),
+        seed.to_string(),
+        t.node_count().to_string(),
+        t.edges().len().to_string(),
+        format!("{:.0} / {:.0} / {:.0}", l.min, l.mean, l.max),
+        format!("{:.0}", Summary::of(&nearest).mean),
+    ]
+}
+
+fn generated_layouts(
+    ctx: &mut Ctx,
+    complete: &Scenario,
+    incomplete: &Scenario,
+    quick: bool,
+    seeds: &[u64],
+) -> Result<Layouts, ReproError> {
+    let mut list = Table::new([
+        "layout",
+        "seed",
+        "nodes",
+        "edges",
+        "edge length (m): min / mean / max",
+        "mean nearest-neighbour distance (m)",
+    ]);
+    let mut holds: Vec<(Pheromone, Vec<(String, usize, usize)>)> = Pheromone::ALL
+        .into_iter()
+        .map(|p| (p, Vec::new()))
+        .collect();
+    let dir = ctx.out.join("layouts");
+    ctx.io(&dir, std::fs::create_dir_all(&dir))?;
+    for seed in LAYOUT_SEEDS {
+        let (c, i) = (relaid(complete, seed)?, relaid(incomplete, seed)?);
+        for s in [&c, &i] {
+            list.row(layout_row(s, seed));
+            let path = dir.join(format!("{}.toml", s.name));
+            ctx.io(&path, std::fs::write(&path, s.to_toml_string()))?;
+            ctx.files.push(path);
+        }
+        let (pc, pi) = (c.problem()?, i.problem()?);
+        let (tc, ti) = (colony_table(&c, quick), colony_table(&i, quick));
+        for (p, counts) in &mut holds {
+            let m = main_runs(&pc, &pi, &tc, &ti, *p, seeds)?;
+            for r in [&m.om_c, &m.ac_c, &m.om_i, &m.ac_i] {
+                ctx.count(r);
+            }
+            for (id, _, v) in m.claims(&pc, &pi).verdicts {
+                let k = match counts.iter().position(|(c, _, _)| *c == id) {
+                    Some(k) => k,
+                    None => {
+                        counts.push((id, 0, 0));
+                        counts.len() - 1
+                    }
+                };
+                counts[k].1 += usize::from(v == Verdict::Holds);
+                counts[k].2 += usize::from(v == Verdict::Inconclusive);
+            }
+        }
+    }
+    ctx.table("layouts", &list)?;
+    Ok(Layouts { list, holds })
+}
+
+/// One row per claim: the verdict over the seeds on the hand-made layouts and the count
+/// over the generated layouts, under each reading.
+fn claims_summary(readings: &[(Pheromone, Claims)], layouts: &Layouts, seeds: usize) -> Table {
+    let mut headers = vec!["claim".to_string(), "paper".to_string()];
+    for (p, _) in readings {
+        headers.push(format!("{}: {seeds} seeds, hand-made layouts", p.as_str()));
+        headers.push(format!("{}: generated layouts", p.as_str()));
+    }
+    let mut t = Table::new(headers);
+    let Some((_, first)) = readings.first() else {
+        return t;
+    };
+    for (k, (id, claim, _)) in first.verdicts.iter().enumerate() {
+        let mut row = vec![claim.clone(), first.papers[k].clone()];
+        for (p, c) in readings {
+            row.push(c.verdicts[k].2.text().to_string());
+            let (n, unsure) = layouts
+                .holds
+                .iter()
+                .find(|(q, _)| q == p)
+                .and_then(|(_, v)| v.iter().find(|(i, _, _)| i == id))
+                .map_or((0, 0), |x| (x.1, x.2));
+            let mut cell = format!("holds on {n} of {} layouts", LAYOUT_SEEDS.len());
+            if unsure > 0 {
+                let _ = write!(cell, " ({unsure} inconclusive)");
+            }
+            row.push(cell);
+        }
+        t.row(row);
+    }
+    t
 }
 
 struct Study {
@@ -864,8 +1085,8 @@ fn ablation(
         variant("path-length deposit instead of Q/J", params, |c| {
             c.deposit = Deposit::PathLength
         }),
-        variant("one shared pheromone matrix", params, |c| {
-            c.layout = Layout::Shared
+        variant("one pheromone layer per UAV", params, |c| {
+            c.layout = Layout::PerUav
         }),
         Colony::new(ColonyConfig::aco().with_params(params)),
     ];
@@ -1142,7 +1363,13 @@ fn privacy_front(
 struct ReportParts<'a> {
     t3: &'a Table,
     t4: &'a Table,
-    claims: &'a Claims,
+    t4_per_uav: &'a Table,
+    /// The summary: both readings, seeds and generated layouts.
+    claims: &'a Table,
+    /// The claims in detail, per reading.
+    readings: &'a [(Pheromone, Claims)],
+    layouts: &'a Layouts,
+    layout_seeds: usize,
     ablation: &'a Study,
     sens: &'a [Study; 2],
     planners: &'a Study,
@@ -1152,19 +1379,26 @@ struct ReportParts<'a> {
 
 fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> String {
     let mut s = String::new();
-    let holds = p
-        .claims
-        .verdicts
+    let holds: Vec<String> = p
+        .readings
         .iter()
-        .filter(|v| v.2 == Verdict::Holds)
-        .count();
+        .map(|(r, c)| {
+            format!(
+                "{} of {} under the {} reading",
+                c.verdicts.iter().filter(|v| v.2 == Verdict::Holds).count(),
+                c.verdicts.len(),
+                r.as_str()
+            )
+        })
+        .collect();
     let _ = writeln!(s, "# Reproduction of the OMACO paper\n");
     let _ = writeln!(
         s,
-        "Generated by `cargo xtask reproduce-paper{}` with {} seeds per sample{}{}. Wall time of the whole reproduction: {:.1} s. \
+        "Generated by `cargo xtask reproduce-paper{}` with {} seeds per sample on the hand-made layouts and {} seeds per sample on each generated layout{}{}. Wall time of the whole reproduction: {:.1} s. \
          {} plans were checked by the model's checker; {} had a violation.\n",
         if opts.quick { " --quick" } else { "" },
         opts.seeds,
+        p.layout_seeds,
         if opts.quick {
             " (quick mode: 4 ants, 10 iterations — not the paper's configuration)"
         } else {
@@ -1182,11 +1416,46 @@ fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> Strin
         "Node positions of the paper's figures are not published: the two scenarios use our own layouts \
          (`docs/scenarios.md`) with the periods of Tables 2 and 5, so absolute costs cannot match; the claims are \
          comparisons, judged over seeds with a two-sided Mann–Whitney U test (p < 0.05 and the median in the claimed direction). \
-         {holds} of {} claims hold.\n",
-        p.claims.verdicts.len()
+         Every claim is judged under both pheromone readings of `model.md`: `shared` (one τ on the edges of G, the literal \
+         reading of (19)–(21) and the default) and `per-uav` (one layer per UAV). On the hand-made layouts, {} claims hold.\n",
+        holds.join(", ")
     );
-    let _ = writeln!(s, "## The claims\n\n{}", p.claims.table.to_markdown());
-    let _ = writeln!(s, "{}", claim_notes(p.claims));
+    let _ = writeln!(
+        s,
+        "Besides the hand-made layout, each claim is judged on {} generated layout pairs, drawn from the seeds {} \
+         (fixed before any result was seen; `omaco_repro::generate::relaid`): the complete instance with its 10 nodes \
+         placed uniformly at random inside the bounding box of the hand-made layout, the incomplete instance with its \
+         edge list kept, its 15 nodes placed the same way and the edge lengths taken from the new positions; periods, \
+         starts, fleet, horizon and costs unchanged. Claims 1 and 1b need both instances of a pair; the others use the \
+         complete one. Each generated layout is judged with {} seeds per sample (fewer than the hand-made layouts' {}, \
+         to keep the run within minutes), and the same test. The layouts are listed at the end of this section and \
+         written to `layouts/*.toml` beside this report.\n",
+        LAYOUT_SEEDS.len(),
+        LAYOUT_SEEDS
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+        p.layout_seeds,
+        opts.seeds,
+    );
+    let _ = writeln!(s, "## The claims\n\n{}", p.claims.to_markdown());
+    for (r, c) in p.readings {
+        let _ = writeln!(
+            s,
+            "### In detail: the {} reading, hand-made layouts\n\n{}",
+            r.as_str(),
+            c.table.to_markdown()
+        );
+    }
+    if let Some((_, c)) = p.readings.iter().find(|(r, _)| *r == Pheromone::PerUav) {
+        let _ = writeln!(s, "{}", claim_notes(c));
+    }
+    let _ = writeln!(
+        s,
+        "### The generated layouts\n\n{}",
+        p.layouts.list.to_markdown()
+    );
     let _ = writeln!(
         s,
         "## Table 3: visits and mean actual period per node (paper-complete-10)\n\nmean ± sd [min, max] over seeds; the paper's single run beside.\n\n{}",
@@ -1194,8 +1463,9 @@ fn report(opts: &Options, ctx: &Ctx, seconds: f64, p: &ReportParts<'_>) -> Strin
     );
     let _ = writeln!(
         s,
-        "## Table 4: convergence and cost (paper-complete-10)\n\n{}",
-        p.t4.to_markdown()
+        "## Table 4: convergence and cost (paper-complete-10)\n\nShared pheromone (the default):\n\n{}\nOne pheromone layer per UAV:\n\n{}",
+        p.t4.to_markdown(),
+        p.t4_per_uav.to_markdown()
     );
     let _ = writeln!(
         s,
@@ -1285,10 +1555,13 @@ fn claim_notes(c: &Claims) -> String {
     if failing.is_empty() {
         s.push_str("Every claim holds over the seeds.\n\n");
     } else {
-        s.push_str("### Claims that do not hold, and our reading of why\n\n");
         s.push_str(
-            "The verdicts above are computed; the readings below are written by hand about \
-             the published 30-seed run and appear only for a claim that fails here.\n\n",
+            "### Claims that do not hold under the per-uav reading, and our reading of why\n\n",
+        );
+        s.push_str(
+            "The verdicts above are computed; the readings below were written by hand about \
+             the earlier published 30-seed run, which used the per-uav reading, and appear only \
+             for a claim that fails under that reading here.\n\n",
         );
         for (number, claim, verdict) in failing {
             let _ = write!(s, "- **{claim}** ({}). ", verdict.text());

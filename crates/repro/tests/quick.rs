@@ -15,6 +15,10 @@ use omaco_repro::figures::{HEIGHT, WIDTH};
 use omaco_repro::reproduce::{Options, Summary2, reproduce};
 
 const SEEDS: u64 = 2;
+/// Seeds on each generated layout.
+const LAYOUT_SEEDS: u64 = 1;
+/// The pheromone readings and the suffix of their plan files.
+const READINGS: [(&str, &str); 2] = [("shared", ""), ("per-uav", "-per-uav")];
 const SCENARIOS: [&str; 2] = ["paper-complete-10", "paper-incomplete-15"];
 const MAIN_PLANNERS: [&str; 2] = ["omaco", "aco"];
 
@@ -24,7 +28,11 @@ const TABLES: &[&str] = &[
     "table3",
     "table4",
     "table5",
+    "table4-per-uav",
     "claims",
+    "claims-shared",
+    "claims-per-uav",
+    "layouts",
     "ablation",
     "sensitivity-w",
     "sensitivity-uavs",
@@ -161,9 +169,14 @@ fn expected_files(out: &Path) -> Vec<PathBuf> {
     }
     for s in SCENARIOS {
         for p in MAIN_PLANNERS {
-            for seed in 1..=SEEDS {
-                v.push(out.join(format!("plans/{s}/{p}-seed-{seed}.json")));
+            for (_, suffix) in READINGS {
+                for seed in 1..=SEEDS {
+                    v.push(out.join(format!("plans/{s}/{p}{suffix}-seed-{seed}.json")));
+                }
             }
+        }
+        for seed in omaco_repro::generate::LAYOUT_SEEDS {
+            v.push(out.join(format!("layouts/{s}-layout-{seed}.toml")));
         }
     }
     v
@@ -278,10 +291,12 @@ fn check_runs(out: &Path, f: &mut Failures) -> BTreeMap<String, PlanFile> {
     let csv = Csv::read(&out.join("runs.csv"));
     let c = |n: &str| csv.col(n);
     let (scenario, planner, seed, plan_col) = (c("scenario"), c("planner"), c("seed"), c("plan"));
+    let (pheromone, best_it, first_j) =
+        (c("pheromone"), c("best_iteration"), c("j_first_iteration"));
     let (j1, j2, j, h) = (c("j1"), c("j2"), c("j"), c("min_entropy"));
     let (viol, visits) = (c("violations"), c("mean_visits"));
     f.ensure(
-        csv.rows.len() == SCENARIOS.len() * MAIN_PLANNERS.len() * SEEDS as usize,
+        csv.rows.len() == SCENARIOS.len() * MAIN_PLANNERS.len() * READINGS.len() * SEEDS as usize,
         || format!("runs.csv has {} rows", csv.rows.len()),
     );
     let mut plans = BTreeMap::new();
@@ -300,12 +315,49 @@ fn check_runs(out: &Path, f: &mut Failures) -> BTreeMap<String, PlanFile> {
         keys.insert((
             row[scenario].clone(),
             row[planner].clone(),
+            row[pheromone].clone(),
             row[seed].clone(),
         ));
+        let suffix = READINGS
+            .iter()
+            .find(|r| r.0 == row[pheromone])
+            .map_or("?", |r| r.1);
         let expect_rel = format!(
-            "plans/{}/{}-seed-{}.json",
+            "plans/{}/{}{suffix}-seed-{}.json",
             row[scenario], row[planner], row[seed]
         );
+        f.ensure(
+            file.planner.params.get("layout").and_then(|v| v.as_str()) == Some(&row[pheromone]),
+            || {
+                format!(
+                    "runs.csv:{line}: pheromone {} but {rel} has layout {:?}",
+                    row[pheromone],
+                    file.planner.params.get("layout")
+                )
+            },
+        );
+        // The history in the file is the one the row reports.
+        match &file.history {
+            None => f.fail(format!("{rel} has no history")),
+            Some(h) => {
+                f.ensure(h.best_iteration.to_string() == row[best_it], || {
+                    format!(
+                        "runs.csv:{line}: best_iteration {} but {rel} says {}",
+                        row[best_it], h.best_iteration
+                    )
+                });
+                let want = h.first_iteration_j.unwrap_or(f64::INFINITY);
+                f.ensure(
+                    row[first_j].parse::<f64>().is_ok_and(|x| close(x, want)),
+                    || {
+                        format!(
+                            "runs.csv:{line}: j_first_iteration {} but {rel} says {want}",
+                            row[first_j]
+                        )
+                    },
+                );
+            }
+        }
         f.ensure(rel == &expect_rel, || {
             format!("runs.csv:{line}: plan {rel}, expected {expect_rel}")
         });
@@ -378,7 +430,7 @@ fn check_runs(out: &Path, f: &mut Failures) -> BTreeMap<String, PlanFile> {
         plans.insert(rel.clone(), file);
     }
     f.ensure(keys.len() == csv.rows.len(), || {
-        "runs.csv repeats a (scenario, planner, seed)".into()
+        "runs.csv repeats a (scenario, planner, pheromone, seed)".into()
     });
     // Every plan file has its row.
     let mut on_disk = Vec::new();
@@ -404,7 +456,11 @@ fn check_table3(out: &Path, plans: &BTreeMap<String, PlanFile>, f: &mut Failures
     let of = |planner: &str| {
         let mut v: Vec<&PlanFile> = plans
             .values()
-            .filter(|p| p.scenario == scenario && p.planner.name == planner)
+            .filter(|p| {
+                p.scenario == scenario
+                    && p.planner.name == planner
+                    && p.planner.params.get("layout").and_then(|v| v.as_str()) == Some("shared")
+            })
             .collect();
         v.sort_by_key(|p| p.planner.seed);
         v
@@ -473,6 +529,36 @@ fn check_report(out: &Path, f: &mut Failures) {
             format!("REPORT.md does not state claim {k}")
         });
     }
+    // Each claim under both readings, with its count over the generated layouts, and the
+    // layouts listed.
+    let claims = Csv::read(&out.join("tables/claims.csv"));
+    for (r, _) in READINGS {
+        let col = claims.col(&format!("{r}: generated layouts"));
+        claims.col(&format!("{r}: {SEEDS} seeds, hand-made layouts"));
+        for row in &claims.rows {
+            let cell = &row[col];
+            let n = cell
+                .strip_prefix("holds on ")
+                .and_then(|c| c.split(" of 10 layouts").next())
+                .and_then(|c| c.parse::<usize>().ok());
+            f.ensure(n.is_some_and(|n| n <= 10), || {
+                format!("claims.csv: {r} layouts cell {cell:?}")
+            });
+        }
+        f.ensure(
+            report.contains(&format!("### In detail: the {r} reading")),
+            || format!("REPORT.md has no detail for the {r} reading"),
+        );
+    }
+    f.ensure(claims.rows.len() == 8, || {
+        format!("claims.csv has {} rows, not 8", claims.rows.len())
+    });
+    for seed in omaco_repro::generate::LAYOUT_SEEDS {
+        f.ensure(
+            report.contains(&format!("| paper-complete-10-layout-{seed} | {seed} |")),
+            || format!("REPORT.md does not list layout {seed}"),
+        );
+    }
     for n in 3..=11 {
         f.ensure(report.contains(&format!("](figures/fig{n}.png)")), || {
             format!("REPORT.md does not embed figures/fig{n}.png")
@@ -504,6 +590,7 @@ fn quick_reproduction_writes_consistent_outputs() {
             seeds: SEEDS as usize,
             quick: true,
             commit: None,
+            layout_seeds: LAYOUT_SEEDS as usize,
         },
         &mut |_| {},
     )
@@ -523,18 +610,40 @@ fn quick_reproduction_writes_consistent_outputs() {
     // in plans with forced moves, and coverage (3), a matter of plan quality, also without
     // (`docs/planners.md`); they are counted, not asserted away.
     let n = omaco_solver::names().len();
-    // main runs, ablation (7 variants), sensitivity (4 + 4), planners (2 paper scenarios
-    // and 4 maps), fronts (2 scenarios, every planner but OMACO plus OMACO at 4 weights).
-    let per_seed = 4 + 7 + 8 + 6 * n + 2 * (n - 1 + 4);
-    f.ensure(summary.plans_checked == per_seed * SEEDS as usize, || {
-        format!(
-            "{} plans checked, expected {per_seed} per seed",
-            summary.plans_checked
-        )
-    });
+    // main runs under both readings, ablation (7 variants), sensitivity (4 + 4), planners
+    // (2 paper scenarios and 4 maps), fronts (2 scenarios, every planner but OMACO plus
+    // OMACO at 4 weights); then the generated layouts: 10 pairs, both readings, OMACO and
+    // ACO on both scenarios.
+    let planner_plans = 6 * n * SEEDS as usize;
+    let per_seed = 8 + 7 + 8 + 6 * n + 2 * (n - 1 + 4);
+    let layouts = omaco_repro::generate::LAYOUT_SEEDS.len() * 2 * 4 * LAYOUT_SEEDS as usize;
     f.ensure(
-        summary.plans_with_violations <= summary.plans_checked,
-        || "more violating plans than plans".into(),
+        summary.plans_checked == per_seed * SEEDS as usize + layouts,
+        || {
+            format!(
+                "{} plans checked, expected {per_seed} per seed and {layouts} on the layouts",
+                summary.plans_checked
+            )
+        },
+    );
+    // The planner comparison's table counts its violating plans; the total counts those
+    // and at most every plan outside the comparison.
+    let table = Csv::read(&out.join("tables/planners.csv"));
+    let col = table.col("plans with a violation");
+    let in_table: usize = table
+        .rows
+        .iter()
+        .map(|r| r[col].parse::<usize>().unwrap_or(usize::MAX / 1024))
+        .sum();
+    f.ensure(
+        in_table <= summary.plans_with_violations
+            && summary.plans_with_violations <= in_table + (summary.plans_checked - planner_plans),
+        || {
+            format!(
+                "{} violating plans in all, {in_table} in the planner table alone",
+                summary.plans_with_violations
+            )
+        },
     );
     let report = std::fs::read_to_string(&summary.report).unwrap_or_default();
     let stated = format!(
