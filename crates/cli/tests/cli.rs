@@ -899,3 +899,93 @@ fn help_on_every_command_and_version() {
         format!("omaco {}", env!("CARGO_PKG_VERSION"))
     );
 }
+
+#[test]
+fn pheromone_flag_and_key_reach_the_plan_file_with_its_history() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let layout = |name: &str| {
+        let v = read_json(&d.join(name));
+        v["planner"]["params"]["layout"]
+            .as_str()
+            .unwrap_or("")
+            .to_string()
+    };
+    let mut args = vec!["solve", COMPLETE, "--out", "shared.json"];
+    args.extend_from_slice(FAST);
+    ok(d, &args);
+    assert_eq!(layout("shared.json"), "shared");
+    let mut args = vec![
+        "solve",
+        COMPLETE,
+        "--pheromone",
+        "per-uav",
+        "--out",
+        "per.json",
+    ];
+    args.extend_from_slice(FAST);
+    ok(d, &args);
+    assert_eq!(layout("per.json"), "per-uav");
+    // The scenario's key, and the flag over it.
+    let text = fs::read_to_string(COMPLETE).unwrap() + "";
+    let with_key = if text.contains("[solver]") {
+        text.replacen("[solver]", "[solver]\npheromone = \"per-uav\"", 1)
+    } else {
+        text + "\n[solver]\npheromone = \"per-uav\"\n"
+    };
+    fs::write(d.join("site.toml"), with_key).unwrap();
+    let mut args = vec!["solve", "site.toml", "--out", "key.json"];
+    args.extend_from_slice(FAST);
+    ok(d, &args);
+    assert_eq!(layout("key.json"), "per-uav");
+    let mut args = vec![
+        "solve",
+        "site.toml",
+        "--pheromone",
+        "shared",
+        "--out",
+        "flag.json",
+    ];
+    args.extend_from_slice(FAST);
+    ok(d, &args);
+    assert_eq!(layout("flag.json"), "shared");
+    bad(
+        d,
+        &["solve", COMPLETE, "--pheromone", "both"],
+        &["--pheromone"],
+    );
+    let broken = fs::read_to_string(d.join("site.toml"))
+        .unwrap()
+        .replace("pheromone = \"per-uav\"", "pheromone = \"per uav\"");
+    fs::write(d.join("broken.toml"), broken).unwrap();
+    bad(
+        d,
+        &["solve", "broken.toml"],
+        &["solver.pheromone", "per uav"],
+    );
+    // The history: one best J per iteration, its first entry, the iteration of the best.
+    let file = PlanFile::read(&d.join("shared.json")).unwrap();
+    let h = file.history.as_ref().expect("solve writes the history");
+    assert_eq!(h.best_per_iteration.len(), 10);
+    assert_eq!(h.first_iteration_j, h.best_per_iteration[0]);
+    assert_eq!(*h.best_per_iteration.last().unwrap(), file.metrics.j);
+    let first = h
+        .best_per_iteration
+        .iter()
+        .position(|&j| j == file.metrics.j)
+        .unwrap();
+    assert_eq!(h.best_iteration, first + 1);
+    let out = ok(d, &["verify", "shared.json"]);
+    assert!(out.stdout.contains("0 mismatch"), "{}", out.stdout);
+    let mut args = vec!["compare", COMPLETE, "--planners", "aco", "--seeds", "1"];
+    args.extend_from_slice(&[
+        "--pheromone",
+        "per-uav",
+        "--ants",
+        "2",
+        "--iterations",
+        "2",
+        "--quiet",
+    ]);
+    ok(d, &args);
+}
