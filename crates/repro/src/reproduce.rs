@@ -901,13 +901,16 @@ fn claims(
     }
 }
 
+/// Per claim id: the layouts on which it holds, and those on which it is inconclusive.
+type LayoutCounts = Vec<(String, usize, usize)>;
+
 /// The claims on the generated layouts: the layouts themselves and, per reading, how many
 /// layout pairs (complete and incomplete drawn from one seed) each claim holds on.
 struct Layouts {
     list: Table,
     /// Per reading, per claim id: the layouts on which it holds, and those on which it is
     /// inconclusive.
-    holds: Vec<(Pheromone, Vec<(String, usize, usize)>)>,
+    holds: Vec<(Pheromone, LayoutCounts)>,
 }
 
 fn layout_row(s: &Scenario, seed: u64) -> [String; 6] {
@@ -952,7 +955,7 @@ fn generated_layouts(
         "edge length (m): min / mean / max",
         "mean nearest-neighbour distance (m)",
     ]);
-    let mut holds: Vec<(Pheromone, Vec<(String, usize, usize)>)> = Pheromone::ALL
+    let mut holds: Vec<(Pheromone, LayoutCounts)> = Pheromone::ALL
         .into_iter()
         .map(|p| (p, Vec::new()))
         .collect();
