@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Error;
-use omaco_model::{PlanFile, PlannerInfo};
+use omaco_model::{PlanFile, PlannerInfo, RunHistory};
 
 use crate::args::SolveArgs;
 use crate::common::{self, Effort, Progress};
@@ -32,6 +32,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         ants: a.ants,
         iterations: a.iterations,
         rollouts: a.rollouts,
+        pheromone: a.pheromone.map(Into::into),
     };
     let planner = common::make_planner(&name, table, effort, from, &loaded.source)?;
     // Bounded work: refused now, with the estimate, rather than left running.
@@ -56,6 +57,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
                  ignores them (use --rollouts)"
             );
         }
+        if !colony && a.pheromone.is_some() {
+            eprintln!("omaco: note: --pheromone is for the colony planners; {name} ignores it");
+        }
     }
 
     let mut progress = Progress {
@@ -77,7 +81,11 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
             params: planner.params(),
         },
         outcome.history.forced_in_plan,
-    );
+    )
+    .with_history(RunHistory::new(
+        &outcome.history.best_per_iteration,
+        outcome.history.best_iteration,
+    ));
     file.write(&out).map_err(|e| match e {
         omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
         other => errors::plan_file(other),
