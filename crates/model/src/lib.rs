@@ -10,10 +10,12 @@
 //! - [`Evaluator`] / [`evaluate`]: periods, J1 (both readings), entropies, J2, J in
 //!   O(K·M + visits), no per-step waiting-time arrays;
 //! - [`dense`]: the literal, term-by-term evaluation with dense faer matrices, the oracle;
-//! - [`planfile`]: the `omaco-plan/1` JSON file.
+//! - [`planfile`]: the `omaco-plan/1` JSON file;
+//! - [`bounds`]: lower bounds on the fleet size, the period scale and J (`docs/sizing.md`).
 //!
 //! No randomness and no global state here.
 
+pub mod bounds;
 mod check;
 pub mod dense;
 mod error;

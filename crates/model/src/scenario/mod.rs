@@ -5,6 +5,7 @@
 //! unchecked value.
 
 pub mod file;
+mod fleet;
 pub mod import;
 
 use omaco_graph::{Discretised, Topology};
