@@ -146,6 +146,9 @@ pub enum Command {
     /// Make a scenario file of a patrolling_sim .graph map
     #[command(after_help = IMPORT_HELP)]
     ImportGraph(ImportArgs),
+    /// How many UAVs a site needs (or how short its periods can be), with the lower bound
+    #[command(after_help = SIZE_HELP)]
+    Size(SizeArgs),
 }
 
 /// A whole number >= 1.
@@ -368,6 +371,107 @@ pub struct ImportArgs {
     /// Scenario file to write
     #[arg(short, long, value_name = "SCENARIO.toml")]
     pub out: PathBuf,
+}
+
+const SIZE_HELP: &str = "\
+From the model's lower bound upwards (docs/sizing.md), plans the site with M UAVs on seeds
+1..=N and stops at the smallest M whose runs meet every period (J1 = 0 and no broken
+constraint) in at least --share of the seeds; the row for M + 1 is shown beside it. Extra
+UAVs start on the task nodes farthest from the other starts (a common base keeps them
+while its edges allow). With --scale-periods the fleet stays as the scenario has it and
+the search is over a common factor on all periods instead (bisection from the bound).
+
+J1 is read with the tail counted by default (a node must not be left after its last
+visit), since that is what \"every site is revisited in time\" means; --reading paper
+uses the paper's reading, under which the bound is weak.
+
+Writes the best plan of the answer (--out) and a figure, STEM.svg and STEM.png
+(--figure): the share of seeds meeting the periods and J against M (or the factor).
+Progress goes to stderr, the table to stdout.
+
+Examples:
+  omaco size configs/scenarios/paper-complete-10.toml
+  omaco size paper-incomplete-15 --planner greedy-overdue --rollouts 200 --seeds 10
+  omaco size my-site.toml --scale-periods --share 1 --out tight.plan.json";
+
+/// The most UAVs `omaco size` tries: every fleet is planned over all seeds.
+pub const MAX_SIZE_UAVS: usize = 64;
+
+/// A share in (0, 1].
+fn share(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x <= 1.0 => Ok(x),
+        Ok(_) => Err("must be in (0, 1]".into()),
+        Err(_) => Err(format!("{s:?} is not a number")),
+    }
+}
+
+/// A fleet size in 1..=MAX_SIZE_UAVS.
+fn size_uavs(s: &str) -> Result<usize, String> {
+    let n = positive(s)?;
+    if n > MAX_SIZE_UAVS {
+        return Err(format!(
+            "{n} UAVs: at most {MAX_SIZE_UAVS} (each fleet size is planned over all seeds)"
+        ));
+    }
+    Ok(n)
+}
+
+/// The most seeds of `omaco size`.
+pub const MAX_SIZE_SEEDS: usize = 1000;
+
+fn size_seeds(s: &str) -> Result<usize, String> {
+    let n = positive(s)?;
+    if n > MAX_SIZE_SEEDS {
+        return Err(format!("{n} seeds: at most {MAX_SIZE_SEEDS}"));
+    }
+    Ok(n)
+}
+
+#[derive(Debug, Args)]
+pub struct SizeArgs {
+    /// Scenario file, or a built-in name [default: the built-in paper-complete-10]
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Planner [default: omaco-ls when it exists, else omaco]
+    #[arg(short, long, value_name = "NAME")]
+    pub planner: Option<String>,
+    /// Seeds 1..=N for every fleet size
+    #[arg(short = 'n', long, value_name = "N", value_parser = size_seeds, default_value_t = 5, allow_hyphen_values = true)]
+    pub seeds: usize,
+    /// Share of seeds that must meet the periods
+    #[arg(long, value_name = "S", value_parser = share, default_value_t = 0.8, allow_hyphen_values = true)]
+    pub share: f64,
+    /// Largest fleet to try
+    #[arg(long, value_name = "M", value_parser = size_uavs, default_value_t = 16, allow_hyphen_values = true)]
+    pub max_uavs: usize,
+    /// Keep the scenario's fleet; search the tightest common factor on the periods
+    #[arg(long)]
+    pub scale_periods: bool,
+    /// Reading of J1 for "meets the periods"
+    #[arg(long, value_enum, default_value_t = ReadingArg::WithTail)]
+    pub reading: ReadingArg,
+    /// Ants per iteration of a colony planner [default: scenario's solver.ants, then 15]
+    #[arg(long, value_name = "Z", value_parser = positive, allow_hyphen_values = true)]
+    pub ants: Option<usize>,
+    /// Iterations of a colony planner [default: scenario's solver.iterations, then 200]
+    #[arg(long, value_name = "N", value_parser = positive, allow_hyphen_values = true)]
+    pub iterations: Option<usize>,
+    /// Constructions of a non-colony planner [default: 1]
+    #[arg(long, value_name = "R", value_parser = positive, allow_hyphen_values = true)]
+    pub rollouts: Option<usize>,
+    /// Worker threads [default: one per core]; results do not depend on it
+    #[arg(short = 'j', long, value_name = "T", value_parser = positive, allow_hyphen_values = true)]
+    pub threads: Option<usize>,
+    /// Plan file of the answer [default: <scenario name>.size.plan.json]
+    #[arg(short, long, value_name = "PLAN.json")]
+    pub out: Option<PathBuf>,
+    /// Figure path without extension [default: <scenario name>.size]
+    #[arg(long, value_name = "STEM")]
+    pub figure: Option<PathBuf>,
+    /// No progress on stderr
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[cfg(test)]

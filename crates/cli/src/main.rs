@@ -11,6 +11,7 @@ mod cmd_evaluate;
 mod cmd_export;
 mod cmd_import;
 mod cmd_plot;
+mod cmd_size;
 mod cmd_solve;
 mod cmd_verify;
 mod common;
@@ -36,6 +37,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd_plot::run(a),
         Command::Export(a) => cmd_export::run(a),
         Command::ImportGraph(a) => cmd_import::run(a),
+        Command::Size(a) => cmd_size::run(a),
     };
     match result {
         Ok(code) => code,

@@ -18,6 +18,7 @@ pub mod colony;
 pub mod planners;
 pub mod rng;
 pub mod rules;
+pub mod sizing;
 
 use omaco_model::{Costs, Plan, Problem, SolverTable};
 use serde_json::{Map, Value};
