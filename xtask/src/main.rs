@@ -5,6 +5,8 @@
 //!   into `docs/reproduction.md`, `docs/privacy.md` and `docs/figures/`.
 //! - `bench [--quick] [--no-doc]`: the performance targets, measured, written to
 //!   `docs/performance.md`.
+//! - `sizing [--check] [-- FLAGS]`: `omaco size` on every shipped scenario and map, into
+//!   `docs/sizing.md`.
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +14,7 @@ use anyhow::{Context, Result, bail};
 
 mod bench;
 mod reproduce;
+mod sizing;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -24,7 +27,8 @@ fn usage() -> &'static str {
     "usage: cargo xtask <task>\n\
      tasks:\n  \
      reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
-     bench [--quick] [--no-doc]\n"
+     bench [--quick] [--no-doc]\n  \
+     sizing [--check] [-- FLAGS]\n"
 }
 
 fn main() -> Result<()> {
@@ -38,6 +42,7 @@ fn main() -> Result<()> {
         "reproduce-paper" => reproduce::run(&root(), &rest),
         "bench" => bench::run(&root(), &rest),
         "bench-child" => bench::child(&rest),
+        "sizing" => sizing::run(&root(), &rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())

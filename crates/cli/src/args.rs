@@ -16,6 +16,7 @@ Examples:
   omaco plot paper-complete-10.plan.json --out figures
   omaco export paper-complete-10.plan.json --format geojson --out plan.geojson
   omaco import-graph grid.graph --scale 100 --out grid.toml
+  omaco size paper-complete-10                  # how many UAVs, beside the lower bound
 
 Exit codes: 0 success, 1 `verify` found a problem, 2 bad input.
 Guide: docs/cli.md";

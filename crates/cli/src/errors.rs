@@ -52,7 +52,7 @@ pub fn clap_exit(e: clap::Error) -> ExitCode {
         MissingSubcommand | DisplayHelpOnMissingArgumentOrSubcommand => {
             eprintln!(
                 "omaco: error: a subcommand is required (solve, verify, evaluate, compare, \
-                 plot, export, import-graph); see omaco --help"
+                 plot, export, import-graph, size); see omaco --help"
             );
             ExitCode::from(BAD_INPUT)
         }
