@@ -75,7 +75,16 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         let toml_s = toml.display().to_string();
         omaco(
             root,
-            &["import-graph", &graph, "--scale", scale, "--uavs", uavs, "--out", &toml_s],
+            &[
+                "import-graph",
+                &graph,
+                "--scale",
+                scale,
+                "--uavs",
+                uavs,
+                "--out",
+                &toml_s,
+            ],
         )?;
         cases.push((
             format!("{graph} (import-graph --scale {scale} --uavs {uavs})"),
@@ -88,9 +97,20 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let plan = work.join(format!("{stem}.size.plan.json")).display().to_string();
+        let plan = work
+            .join(format!("{stem}.size.plan.json"))
+            .display()
+            .to_string();
         let figure = work.join(format!("{stem}.size")).display().to_string();
-        let mut a = vec!["size", path.as_str(), "--quiet", "--out", &plan, "--figure", &figure];
+        let mut a = vec![
+            "size",
+            path.as_str(),
+            "--quiet",
+            "--out",
+            &plan,
+            "--figure",
+            &figure,
+        ];
         a.extend(extra.iter().copied());
         eprintln!("sizing: {title}");
         let started = Instant::now();
@@ -99,13 +119,19 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         // Paths of this machine's work folder say nothing on the page.
         let text = text.replace(&format!("{}/", work.display()), "");
         body.push_str(&format!("\n### {title}\n\n```text\n{}```\n", text));
-        body.push_str(&format!("\n(wall time {secs:.1} s on the machine that wrote this page)\n"));
+        body.push_str(&format!(
+            "\n(wall time {secs:.1} s on the machine that wrote this page)\n"
+        ));
         eprintln!("  {secs:.1} s");
     }
     let page = root.join("docs").join("sizing.md");
-    let old = std::fs::read_to_string(&page).with_context(|| format!("cannot read {}", page.display()))?;
+    let old = std::fs::read_to_string(&page)
+        .with_context(|| format!("cannot read {}", page.display()))?;
     let (Some(b), Some(e)) = (old.find(BEGIN), old.find(END)) else {
-        bail!("{}: the markers {BEGIN:?} and {END:?} are missing", page.display());
+        bail!(
+            "{}: the markers {BEGIN:?} and {END:?} are missing",
+            page.display()
+        );
     };
     let new = format!("{}{BEGIN}\n{body}\n{}", &old[..b], &old[e..]);
     if check {
@@ -122,7 +148,11 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         println!("docs/sizing.md is up to date");
     } else {
         std::fs::write(&page, new).with_context(|| format!("cannot write {}", page.display()))?;
-        println!("wrote {} ({} scenarios and maps)", page.display(), cases.len());
+        println!(
+            "wrote {} ({} scenarios and maps)",
+            page.display(),
+            cases.len()
+        );
     }
     Ok(())
 }

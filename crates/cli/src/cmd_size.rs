@@ -153,7 +153,12 @@ pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
             .smallest
             .and_then(|m| sizing.trials.iter().find(|t| t.uavs == m).cloned())
     };
-    let _ = writeln!(s, "figure     {}.svg, {}.png", figure.display(), figure.display());
+    let _ = writeln!(
+        s,
+        "figure     {}.svg, {}.png",
+        figure.display(),
+        figure.display()
+    );
 
     if let Some(t) = answer {
         let file = PlanFile::new(
@@ -167,9 +172,7 @@ pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
             t.best_forced,
         );
         file.write(&out).map_err(|e| match e {
-            omaco_model::planfile::PlanFileError::Io { source, .. } => {
-                errors::write(&out, &source)
-            }
+            omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
             other => errors::plan_file(other),
         })?;
         let _ = writeln!(
@@ -192,7 +195,10 @@ fn effort_text(p: &dyn Planner) -> String {
     if common::is_colony(p) {
         format!(
             " (ants {}, iterations {})",
-            params.get("ants").map(|v| v.to_string()).unwrap_or_default(),
+            params
+                .get("ants")
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
             params
                 .get("iterations")
                 .map(|v| v.to_string())

@@ -62,8 +62,16 @@ fn size_finds_a_fleet_at_or_above_the_bound_and_writes_it() {
     let smallest = number_after(&out.stdout, "smallest", "M =").expect("smallest line") as usize;
     assert!(bound >= 1 && smallest >= bound, "{}", out.stdout);
     // The table has a row for the answer and one for the answer + 1.
-    assert!(out.stdout.contains(&format!("| {smallest} | ")), "{}", out.stdout);
-    assert!(out.stdout.contains(&format!("| {} | ", smallest + 1)), "{}", out.stdout);
+    assert!(
+        out.stdout.contains(&format!("| {smallest} | ")),
+        "{}",
+        out.stdout
+    );
+    assert!(
+        out.stdout.contains(&format!("| {} | ", smallest + 1)),
+        "{}",
+        out.stdout
+    );
     // The plan file has that many UAVs, and the checker passes it with J1 = 0.
     let plan = dir.path().join("paper-complete-10.size.plan.json");
     let file = PlanFile::read(&plan).unwrap();
@@ -121,7 +129,11 @@ fn scale_periods_bisects_above_the_bound() {
     assert_eq!(file.plan().paths.len(), 3);
     assert_eq!(file.metrics.j1, 0.0);
     assert_eq!(
-        run(dir.path(), &["verify", "paper-incomplete-15.size.plan.json"]).code,
+        run(
+            dir.path(),
+            &["verify", "paper-incomplete-15.size.plan.json"]
+        )
+        .code,
         0
     );
 }
@@ -142,7 +154,11 @@ fn impossible_periods_say_so_and_write_no_plan() {
     args.extend_from_slice(FAST);
     let out = run(dir.path(), &args);
     assert_eq!(out.code, 0, "{out:?}");
-    assert!(out.stdout.contains("no fleet of any size"), "{}", out.stdout);
+    assert!(
+        out.stdout.contains("no fleet of any size"),
+        "{}",
+        out.stdout
+    );
     assert!(out.stdout.contains("none written"), "{}", out.stdout);
     assert!(!dir.path().join("paper-complete-10.size.plan.json").exists());
 }
@@ -159,13 +175,25 @@ fn bad_input_gives_exit_2_and_one_line() {
         (vec!["size", "--seeds", "0"], "at least 1"),
         (vec!["size", "--seeds", "5000"], "at most 1000"),
         (vec!["size", "--planner", "nope"], "unknown planner"),
-        (vec!["size", "--out", "missing/dir/p.json"], "does not exist"),
+        (
+            vec!["size", "--out", "missing/dir/p.json"],
+            "does not exist",
+        ),
         (vec!["size", "--reading", "sideways"], "sideways"),
     ] {
         let out = run(dir.path(), &args);
         assert_eq!(out.code, 2, "{args:?}: {out:?}");
-        assert!(out.stderr.starts_with("omaco: error: "), "{args:?}: {}", out.stderr);
-        assert_eq!(out.stderr.trim_end().lines().count(), 1, "{args:?}: {}", out.stderr);
+        assert!(
+            out.stderr.starts_with("omaco: error: "),
+            "{args:?}: {}",
+            out.stderr
+        );
+        assert_eq!(
+            out.stderr.trim_end().lines().count(),
+            1,
+            "{args:?}: {}",
+            out.stderr
+        );
         assert!(out.stderr.contains(needle), "{args:?}: {}", out.stderr);
         assert!(out.stdout.is_empty(), "{args:?}");
     }

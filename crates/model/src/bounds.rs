@@ -284,10 +284,11 @@ pub fn fleet_bound(instance: &Instance, reading: Reading) -> FleetBound {
         (1, Argument::One),
     ];
     // The largest; on ties the first listed (the simplest argument).
-    let (best, argument) = candidates
-        .iter()
-        .copied()
-        .fold((0, Argument::One), |acc, c| if c.0 > acc.0 { c } else { acc });
+    let (best, argument) =
+        candidates.iter().copied().fold(
+            (0, Argument::One),
+            |acc, c| if c.0 > acc.0 { c } else { acc },
+        );
     FleetBound {
         uavs: (!impossible).then_some(best),
         argument,
@@ -334,7 +335,10 @@ fn charge_bound(edges: &[TaskEdge], n: usize, visits: &[u64], span: u64, order: 
     }
     // Round g down to multiples of 1/2 so that the integer arithmetic below is exact and
     // g stays feasible (lowering a charge never breaks g_a + g_b ≤ s_ab).
-    let halves: Vec<u128> = g.iter().map(|&x| (x * 2.0).floor().max(0.0) as u128).collect();
+    let halves: Vec<u128> = g
+        .iter()
+        .map(|&x| (x * 2.0).floor().max(0.0) as u128)
+        .collect();
     let paid: u128 = (0..n).map(|i| visits[i] as u128 * halves[i]).sum();
     let max_halves = halves.iter().copied().max().unwrap_or(0);
     // 2 Σ n g ≤ M (span + max g), in halves: Σ n (2g) ≤ M (span + max g) → ×2 both sides.
@@ -433,7 +437,12 @@ pub fn j_lower(instance: &Instance) -> f64 {
     let h = (0..instance.task_count)
         .map(|i| entropy_bound(instance, i))
         .fold(f64::INFINITY, f64::min);
-    Costs::combine(0.0, if h.is_finite() { h } else { 0.0 }, instance.cost.weight).j
+    Costs::combine(
+        0.0,
+        if h.is_finite() { h } else { 0.0 },
+        instance.cost.weight,
+    )
+    .j
 }
 
 /// A lower bound on J of any plan with J1 = 0, from [`entropy_bound_met`].
@@ -441,7 +450,12 @@ pub fn j_lower_met(instance: &Instance) -> f64 {
     let h = (0..instance.task_count)
         .map(|i| entropy_bound_met(instance, i))
         .fold(f64::INFINITY, f64::min);
-    Costs::combine(0.0, if h.is_finite() { h } else { 0.0 }, instance.cost.weight).j
+    Costs::combine(
+        0.0,
+        if h.is_finite() { h } else { 0.0 },
+        instance.cost.weight,
+    )
+    .j
 }
 
 #[cfg(test)]
@@ -462,10 +476,7 @@ mod tests {
                 .join(", ")
         );
         for i in 0..n {
-            toml.push_str(&format!(
-                "{{ a = \"n{i}\", b = \"n{}\" }},",
-                (i + 1) % n
-            ));
+            toml.push_str(&format!("{{ a = \"n{i}\", b = \"n{}\" }},", (i + 1) % n));
         }
         toml.push_str("]\n");
         for i in 0..n {
@@ -523,7 +534,10 @@ mod tests {
         assert_eq!(edges.len(), 6);
         assert!(edges.iter().all(|e| e.segments == 2 && e.a < e.b));
         let d = step_distances(&inst, 0);
-        assert_eq!(d, vec![Some(0), Some(2), Some(4), Some(6), Some(4), Some(2)]);
+        assert_eq!(
+            d,
+            vec![Some(0), Some(2), Some(4), Some(6), Some(4), Some(2)]
+        );
         assert_eq!(shortest_hops(&inst), vec![Some(2); 6]);
     }
 

@@ -199,7 +199,11 @@ pub fn size_fleet(
                 break;
             }
         };
-        let t = trial(problem_for(&fleet, settings.reading, 1.0)?, planner, settings)?;
+        let t = trial(
+            problem_for(&fleet, settings.reading, 1.0)?,
+            planner,
+            settings,
+        )?;
         progress(&t);
         let met = t.met(settings.share);
         out.trials.push(t);

@@ -44,8 +44,9 @@ impl Scenario {
         }
         let problem = self.problem()?;
         let inst = &problem.instance;
-        let dist: Vec<Vec<Option<u64>>> =
-            (0..n as u32).map(|i| bounds::step_distances(inst, i)).collect();
+        let dist: Vec<Vec<Option<u64>>> = (0..n as u32)
+            .map(|i| bounds::step_distances(inst, i))
+            .collect();
         while starts.len() < uavs {
             // Candidates: task nodes not yet a start, farthest from the chosen starts first.
             let mut candidates: Vec<(u64, usize)> = (0..n)
@@ -106,7 +107,13 @@ mod tests {
         }
         let c = Scenario::builtin("paper-complete-10").unwrap();
         // The complete graph's base has 9 edges: 9 UAVs can share it, the 10th cannot.
-        assert!(c.with_fleet(9).unwrap().starts.iter().all(|&t| t == c.starts[0]));
+        assert!(
+            c.with_fleet(9)
+                .unwrap()
+                .starts
+                .iter()
+                .all(|&t| t == c.starts[0])
+        );
         let ten = c.with_fleet(10).unwrap();
         let mut d = ten.starts.clone();
         d.sort_unstable();
