@@ -79,6 +79,7 @@ fn check_walk(sc: &RandomScenario, plan: &Plan) -> Result<(), TestCaseError> {
         prop_assert!(b.hops <= m, "hops {} > M {m}: {b:?}", b.hops);
         prop_assert!(b.charges <= m, "charges {} > M {m}: {b:?}", b.charges);
         prop_assert!(b.node <= m, "node {} > M {m}: {b:?}", b.node);
+        prop_assert!(b.window <= m, "window {} > M {m}: {b:?}", b.window);
         if covered {
             // The deadline argument also needs every node visited (constraint (3)).
             prop_assert!(b.deadlines <= m, "deadlines {} > M {m}: {b:?}", b.deadlines);
@@ -193,7 +194,7 @@ fn planners_meet_the_periods_often_enough_to_test_the_bound() {
             &with_periods(inst, &tail, Reading::WithTail),
             Reading::WithTail,
         );
-        walks_tight += usize::from(b.hops.max(b.charges).max(b.node) == m);
+        walks_tight += usize::from(b.hops.max(b.charges).max(b.node).max(b.window) == m);
     }
     assert!(met >= 5, "only {met} of 60 scenarios met their periods");
     assert!(tight + walks_tight >= 1, "the bound never reached M");

@@ -220,6 +220,7 @@ fn argument_text(a: Argument, labels: &[String]) -> String {
             labels.get(i).map(String::as_str).unwrap_or("?")
         ),
         Argument::Deadlines => "first-visit deadlines".into(),
+        Argument::Window => "spanning forest per period window".into(),
         Argument::One => "none (one UAV)".into(),
     }
 }
@@ -257,12 +258,13 @@ fn write_sizing(s: &mut String, z: &sizing::Sizing, share: f64) {
         Some(m) => {
             let _ = writeln!(
                 s,
-                "bound      M ≥ {m} ({}; hops {}, charges {}, one node {}, deadlines {})",
+                "bound      M ≥ {m} ({}; hops {}, charges {}, one node {}, deadlines {}, window {})",
                 argument_text(b.argument, &labels),
                 b.hops,
                 b.charges,
                 b.node,
-                b.deadlines
+                b.deadlines,
+                b.window
             );
         }
         None => {

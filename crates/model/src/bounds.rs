@@ -173,6 +173,11 @@ pub enum Argument {
     /// Every node's first visit comes by step 1 + τ_i (its start or an arrival): the
     /// nodes of the t tightest deadlines need M (1 + ⌊t / h_min⌋) ≥ their number.
     Deadlines,
+    /// With the tail counted, every node is visited in every window of τ_max + 1 steps
+    /// (from step 2 on), so the fleet's M walks of τ_max steps span all task nodes: M τ_max
+    /// ≥ the lightest spanning forest of at most M trees (the MST less its M − 1 heaviest
+    /// edges).
+    Window,
     /// Nothing binds beyond M ≥ 1.
     One,
 }
@@ -192,6 +197,7 @@ pub struct FleetBound {
     pub charges: usize,
     pub node: usize,
     pub deadlines: usize,
+    pub window: usize,
 }
 
 /// The fewest UAVs for which J1 = 0 (under the instance's reading) and constraint (3) are
@@ -276,11 +282,18 @@ pub fn fleet_bound(instance: &Instance, reading: Reading) -> FleetBound {
         by_deadlines = by_deadlines.max(ceil_div(count, per));
     }
 
+    // Window: needs a whole window [2, 2 + τ_max] inside the horizon.
+    let by_window = match reading {
+        Reading::WithTail => window_bound(&edges, n, instance),
+        Reading::Paper => 0,
+    };
+
     let candidates = [
         (by_hops, Argument::Hops),
         (by_charges, Argument::Charges),
         (by_node, Argument::Node(node_at)),
         (by_deadlines, Argument::Deadlines),
+        (by_window, Argument::Window),
         (1, Argument::One),
     ];
     // The largest; on ties the first listed (the simplest argument).
@@ -297,7 +310,51 @@ pub fn fleet_bound(instance: &Instance, reading: Reading) -> FleetBound {
         charges: by_charges,
         node: by_node,
         deadlines: by_deadlines,
+        window: by_window,
     }
+}
+
+/// The smallest M with M τ_max ≥ (MST weight − its M − 1 heaviest edges), in steps; 0 when
+/// the horizon holds no whole window or the graph is not connected.
+fn window_bound(edges: &[TaskEdge], n: usize, instance: &Instance) -> usize {
+    let tau = (0..n).map(|i| period_steps(instance, i)).max().unwrap_or(0);
+    if n < 2 || tau == 0 || (instance.horizon as u64) < tau.saturating_add(2) {
+        return 0;
+    }
+    // Kruskal with a union-find; the MST's edge weights in increasing order.
+    let mut order: Vec<&TaskEdge> = edges.iter().collect();
+    order.sort_by_key(|e| (e.segments, e.a, e.b));
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let mut tree: Vec<u64> = Vec::with_capacity(n - 1);
+    for e in order {
+        let (ra, rb) = (
+            root(&mut parent, e.a as usize),
+            root(&mut parent, e.b as usize),
+        );
+        if ra != rb {
+            parent[ra] = rb;
+            tree.push(e.segments as u64);
+        }
+    }
+    if tree.len() + 1 != n {
+        return 0;
+    }
+    let mut forest: u64 = tree.iter().sum();
+    // M = 1: the whole tree; each further UAV may drop the heaviest remaining edge.
+    for m in 1..=n {
+        if (m as u64).saturating_mul(tau) >= forest {
+            return m;
+        }
+        forest -= tree.pop().unwrap_or(0);
+    }
+    n
 }
 
 /// ⌈2 Σ n_i g_i / (K − 1 + max g)⌉ for a greedy maximal charge vector g (g_a + g_b ≤ s_ab
@@ -556,13 +613,16 @@ mod tests {
         let inst = ring(12, 2, 60.0, 400);
         let b = fleet_bound(&inst, Reading::WithTail);
         assert_eq!(b.uavs, Some(2), "{b:?}");
+        // The window argument agrees: 11 tree edges of 2 steps, less one, fit 2 × 12.
+        assert_eq!(b.window, 2, "{b:?}");
         let plan = ring_walk(&inst);
         assert!(check(&inst, &plan).violations.is_empty());
         let eval = evaluate(&inst, &plan);
         assert_eq!(eval.costs.j1, 0.0);
         // A lap of 24 steps with 3 UAVs: periods of 8 steps = 40 s.
         let inst3 = ring(12, 3, 40.0, 400);
-        assert_eq!(fleet_bound(&inst3, Reading::WithTail).uavs, Some(3));
+        let b3 = fleet_bound(&inst3, Reading::WithTail);
+        assert_eq!((b3.uavs, b3.window), (Some(3), 3), "{b3:?}");
         let plan3 = ring_walk(&inst3);
         assert!(check(&inst3, &plan3).violations.is_empty());
         assert_eq!(evaluate(&inst3, &plan3).costs.j1, 0.0);
