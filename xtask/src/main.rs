@@ -7,6 +7,8 @@
 //!   `docs/performance.md`.
 //! - `docs`: rewrites every command session of `README.md` and `docs/*.md` from real runs
 //!   (`UPDATE_DOCS=1` on `crates/cli/tests/docs.rs`, which fails on drift without it).
+//! - `sizing [--check] [-- FLAGS]`: `omaco size` on every shipped scenario and map, into
+//!   `docs/sizing.md`.
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +16,7 @@ use anyhow::{Context, Result, bail};
 
 mod bench;
 mod reproduce;
+mod sizing;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -27,7 +30,8 @@ fn usage() -> &'static str {
      tasks:\n  \
      reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
      bench [--quick] [--no-doc]\n  \
-     docs\n"
+     docs\n  \
+     sizing [--check] [-- FLAGS]\n"
 }
 
 fn main() -> Result<()> {
@@ -42,6 +46,7 @@ fn main() -> Result<()> {
         "bench" => bench::run(&root(), &rest),
         "bench-child" => bench::child(&rest),
         "docs" => docs(&root()),
+        "sizing" => sizing::run(&root(), &rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())

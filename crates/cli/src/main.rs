@@ -13,6 +13,7 @@ mod cmd_evaluate;
 mod cmd_export;
 mod cmd_import;
 mod cmd_plot;
+mod cmd_size;
 mod cmd_solve;
 mod cmd_verify;
 mod cmd_view;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
         Command::Export(a) => cmd_export::run(a),
         Command::ImportGraph(a) => cmd_import::run(a),
         Command::View(a) => cmd_view::run(a),
+        Command::Size(a) => cmd_size::run(a),
     };
     match result {
         Ok(code) => code,

@@ -621,11 +621,8 @@ impl Planner for OmacoLs {
         }
         let best = best.expect("at least one construction ran");
         // model.md: the first round whose best-so-far J equals the final J.
-        history.best_iteration = history
-            .best_per_iteration
-            .iter()
-            .position(|&j| j == best.costs.j || (j.is_nan() && best.costs.j.is_nan()))
-            .map_or(1, |p| p + 1);
+        history.best_iteration =
+            History::iteration_of_best(&history.best_per_iteration, best.costs.j);
         history.forced_in_plan = best.stats.forced;
         history.uncovered_in_plan = best.stats.uncovered;
         history.taboo_released = best.stats.taboo_released;

@@ -193,6 +193,26 @@ fn check(problem: &Problem, rollouts: usize) -> Result<(), Error> {
     Ok(())
 }
 
+/// The best plan so far of a rollout run: costs, flat paths, counts.
+type Best = Option<(Costs, Vec<u32>, BuildStats)>;
+
+/// Counts rollout `s` into `history` and keeps it when it ranks above `best`; returns the
+/// best J so far, which it records as one round of the history.
+fn rank_rollout<P>(best: &mut Best, history: &mut History, s: &Slot<P>) -> f64 {
+    let stats = s.builder.stats();
+    history.constructions += 1;
+    history.forced_total += stats.forced;
+    if best
+        .as_ref()
+        .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
+    {
+        *best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
+    }
+    let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
+    history.best_per_iteration.push(best_j);
+    best_j
+}
+
 /// Builds `rollouts` plans with policies made by `make`, rollout r on stream
 /// (seed, 0, r), and keeps the best by [`crate::better`] (the first one on ties).
 fn run_rollouts<P, F>(
@@ -216,7 +236,7 @@ where
             costs: Costs::combine(0.0, 0.0, 1.0),
         })
         .collect();
-    let mut best: Option<(Costs, Vec<u32>, BuildStats)> = None;
+    let mut best: Best = None;
     let mut history = History::default();
     let mut start = 0;
     while start < rollouts {
@@ -226,17 +246,7 @@ where
             s.costs = s.builder.build(problem, &mut s.policy, exclusion, &mut rng);
         });
         for (z, s) in slots[..n].iter().enumerate() {
-            let stats = s.builder.stats();
-            history.constructions += 1;
-            history.forced_total += stats.forced;
-            if best
-                .as_ref()
-                .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
-            {
-                best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
-            }
-            let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
-            history.best_per_iteration.push(best_j);
+            let best_j = rank_rollout(&mut best, &mut history, s);
             observer.on_iteration(start + z + 1, rollouts, best_j);
         }
         start += n;
@@ -250,20 +260,8 @@ where
             let mut rng = rng::stream(seed, 1, (extra + z) as u64);
             s.costs = s.builder.build(problem, &mut s.policy, exclusion, &mut rng);
         });
-        for (z, s) in slots[..n].iter().enumerate() {
-            let stats = s.builder.stats();
-            history.constructions += 1;
-            history.forced_total += stats.forced;
-            if best
-                .as_ref()
-                .is_none_or(|(c, _, bs)| crate::better(&s.costs, &stats, c, bs))
-            {
-                best = Some((s.costs, s.builder.flat_paths().to_vec(), stats));
-                history.best_iteration = rollouts + extra + z + 1;
-            }
-            history
-                .best_per_iteration
-                .push(best.as_ref().map_or(f64::INFINITY, |b| b.0.j));
+        for s in &slots[..n] {
+            rank_rollout(&mut best, &mut history, s);
         }
         extra += n;
     }
