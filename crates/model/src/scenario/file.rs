@@ -191,6 +191,19 @@ pub enum ScenarioError {
         distance: u64,
         needed: u64,
     },
+    /// The fleet flies too few segments in K steps to arrive at every task node: each
+    /// node that is no start needs its own arrival over one of its edges.
+    #[error(
+        "{at}{steps} steps are too few for {uavs} UAVs to visit all {nodes} task nodes: \
+         every plan needs at least {needed} steps; raise the steps or the number of UAVs"
+    )]
+    FleetCannotCover {
+        at: Location,
+        steps: usize,
+        uavs: usize,
+        nodes: usize,
+        needed: u64,
+    },
     #[error("{at}weight must be in [0, 1], found {value}")]
     BadWeight { at: Location, value: f64 },
     #[error("{at}reading must be \"paper\" or \"with-tail\", found {value:?}")]
@@ -267,6 +280,7 @@ impl ScenarioError {
             | StartsCollide { at, .. }
             | BadSteps { at, .. }
             | HorizonTooShort { at, .. }
+            | FleetCannotCover { at, .. }
             | BadWeight { at, .. }
             | BadReading { at, .. }
             | BadEdges { at, .. }
