@@ -99,11 +99,17 @@ Examples:
 
 const IMPORT_HELP: &str = "\
 Reads a patrolling_sim .graph map and writes a scenario TOML with δ = 40 m and v = 8 m/s.
---scale multiplies every length (indoor maps are small for UAVs); --period auto gives
-every node the same period, 1.5 × (a closed walk through all nodes) / M, rounded up to
-whole steps. All UAVs start at node \"0\" when its degree lets them leave on distinct
-edges, otherwise at distinct nodes of highest degree. The flags used are recorded in a
-comment at the top of the file.
+What is left out is derived from the graph:
+  --scale   the smallest whole factor at which the mean edge is at least two segments;
+  --period  auto: every node the same period T = max(1.5 L / M, C - 1) steps, L a closed
+            walk through all nodes, C the steps a plan cut from that walk needs to visit
+            every node from the starts;
+  --steps   max(500, 4 T + 1, C).
+All UAVs start at node \"0\" when its degree lets them leave on distinct edges, otherwise
+at distinct nodes of highest degree. The flags used and how the values were derived are
+recorded in comments at the top of the file. A horizon in which the fleet cannot visit
+every node is refused; one that may be too short, or a period no fleet of M can meet, is
+warned about.
 
 Examples:
   omaco import-graph grid.graph --out grid.toml
@@ -353,18 +359,18 @@ pub struct ImportArgs {
     /// patrolling_sim map
     #[arg(value_name = "FILE.graph")]
     pub map: PathBuf,
-    /// Factor on every length of the map
-    #[arg(long, value_name = "S", value_parser = positive_f64, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub scale: f64,
+    /// Factor on every length of the map [default: the smallest whole factor giving a mean edge of two segments]
+    #[arg(long, value_name = "S", value_parser = positive_f64, allow_hyphen_values = true)]
+    pub scale: Option<f64>,
     /// Period of every node: `auto` or seconds
     #[arg(long, value_name = "auto|SECONDS", value_parser = period, default_value = "auto", allow_hyphen_values = true)]
     pub period: PeriodArg,
     /// Number of UAVs M
     #[arg(long, value_name = "M", value_parser = positive, default_value_t = 3, allow_hyphen_values = true)]
     pub uavs: usize,
-    /// Horizon K, steps
-    #[arg(long, value_name = "K", value_parser = positive, default_value_t = 500, allow_hyphen_values = true)]
-    pub steps: usize,
+    /// Horizon K, steps [default: max(500, four periods, the steps to visit every node)]
+    #[arg(long, value_name = "K", value_parser = positive, allow_hyphen_values = true)]
+    pub steps: Option<usize>,
     /// Scenario file to write
     #[arg(short, long, value_name = "SCENARIO.toml")]
     pub out: PathBuf,

@@ -5,7 +5,10 @@ use std::process::ExitCode;
 
 use anyhow::Error;
 use omaco_model::planfile::write_atomic;
-use omaco_model::scenario::import::{PeriodRule, from_patrolling_sim};
+use omaco_model::scenario::import::{
+    Derivation, ImportSettings, MIN_AUTO_STEPS, MIN_MEAN_SEGMENTS, MIN_PERIODS, PeriodRule,
+    import_patrolling_sim,
+};
 
 use crate::args::{ImportArgs, PeriodArg};
 use crate::common;
@@ -18,35 +21,30 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
         PeriodArg::Auto => PeriodRule::Auto,
         PeriodArg::Seconds(s) => PeriodRule::Fixed(s),
     };
-    let scenario =
-        from_patrolling_sim(&a.map, a.scale, rule, a.uavs, a.steps).map_err(errors::map)?;
+    let settings = ImportSettings {
+        scale: a.scale,
+        periods: rule,
+        uavs: a.uavs,
+        steps: a.steps,
+    };
+    let imported = import_patrolling_sim(&a.map, &settings).map_err(errors::map)?;
+    let (scenario, how) = (&imported.scenario, &imported.derivation);
     let period = match a.period {
         PeriodArg::Auto => "auto".to_string(),
         PeriodArg::Seconds(s) => s.to_string(),
     };
     let mut text = String::new();
+    // The first line repeats the import with every value fixed, so it can be rerun as is.
     let _ = writeln!(
         text,
         "# Imported from {} by omaco import-graph --scale {} --period {period} --uavs {} \
          --steps {}",
         a.map.display(),
-        a.scale,
+        how.scale,
         a.uavs,
-        a.steps
+        scenario.steps
     );
-    let _ = writeln!(
-        text,
-        "# δ = {} m, v = {} m/s; periods: {}",
-        scenario.segment_length,
-        scenario.speed,
-        match a.period {
-            PeriodArg::Auto => format!(
-                "auto, {} s for every node (1.5 x closed walk / M)",
-                common::secs(scenario.periods.first().copied().unwrap_or(0.0))
-            ),
-            PeriodArg::Seconds(s) => format!("{} s for every node", common::secs(s)),
-        }
-    );
+    text.push_str(&header(how, scenario.uav_count(), a.period));
     text.push_str(&scenario.to_toml_string());
     write_atomic(&a.out, text.as_bytes()).map_err(|e| errors::write(&a.out, &e))?;
     let starts: Vec<&str> = scenario
@@ -57,7 +55,8 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{}: scenario {:?}, {} task nodes, {} edges, {} UAVs starting at {}, K = {}, period {} s",
+        "{}: scenario {:?}, {} task nodes, {} edges, {} UAVs starting at {}, K = {}, period {} s, \
+         scale {}",
         a.out.display(),
         scenario.name,
         scenario.topology.node_count(),
@@ -65,20 +64,94 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
         scenario.uav_count(),
         starts.join(", "),
         scenario.steps,
-        common::secs(scenario.periods.first().copied().unwrap_or(0.0))
+        common::secs(scenario.periods.first().copied().unwrap_or(0.0)),
+        how.scale
     );
     common::print(&s)?;
-    // Indoor maps at scale 1 have edges shorter than one segment: every edge becomes a
-    // single step and the site is far from the UAV world the planners are made for.
-    let edges = scenario.topology.edges();
-    let mean = edges.iter().map(|e| e.length).sum::<f64>() / edges.len().max(1) as f64;
-    if mean < 2.0 * scenario.segment_length {
-        eprintln!(
-            "omaco: warning: the mean edge is {mean:.1} m, under two segments of {} m; \
-             a larger --scale (e.g. {:.0}) gives the planners room",
-            scenario.segment_length,
-            (300.0 * a.scale / mean.max(1e-9)).ceil()
-        );
+    for w in &how.warnings {
+        eprintln!("omaco: warning: {w}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The comment lines that say how scale, periods and horizon were chosen.
+fn header(how: &Derivation, uavs: usize, period: PeriodArg) -> String {
+    let c = omaco_model::scenario::import::DEFAULT_SEGMENT_LENGTH
+        / omaco_model::scenario::import::DEFAULT_SPEED;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "# δ = {} m, v = {} m/s (one step = {} s); scale {}{}: mean edge {:.1} m",
+        omaco_model::scenario::import::DEFAULT_SEGMENT_LENGTH,
+        omaco_model::scenario::import::DEFAULT_SPEED,
+        common::secs(c),
+        how.scale,
+        if how.scale_auto {
+            format!(
+                " (auto: the smallest whole factor with a mean edge of at least \
+                 {MIN_MEAN_SEGMENTS} segments)"
+            )
+        } else {
+            String::new()
+        },
+        how.mean_edge
+    );
+    let _ = writeln!(
+        t,
+        "# L = {} steps: a closed walk through every node (nearest neighbour over shortest \
+         paths, then 2-opt); M = {uavs} UAVs spread evenly on it revisit each node every \
+         ⌈L / M⌉ = {} steps",
+        how.walk_steps,
+        how.walk_steps.div_ceil(uavs.max(1) as u64)
+    );
+    let _ = writeln!(
+        t,
+        "# C = {} steps: a plan that cuts that walk into M pieces, each flown by one UAV after \
+         a shortest path from its start, visits every node within C steps",
+        how.cover_steps
+    );
+    let _ = writeln!(
+        t,
+        "# R = ⌈Σ m_i / M⌉ = {} steps (m_i: the shortest edge at node i; every visit leaves \
+         over one, and the fleet flies M segments a step): no plan keeps every period under R",
+        how.rate_bound_steps
+    );
+    if how.dead_ends {
+        let _ = writeln!(
+            t,
+            "# dead ends: UAVs spread on one walk would meet head-on in them, so T is also at \
+             least 2 P = {} steps, P the longest piece of that cut, shuttled by its own UAV",
+            2 * how.piece_steps
+        );
+    }
+    let _ = match period {
+        PeriodArg::Auto => writeln!(
+            t,
+            "# periods: auto, T = max(⌈1.5 L / M⌉, C - 1{}) = {} steps = {} s for every node",
+            if how.dead_ends { ", 2 P" } else { "" },
+            how.auto_period_steps,
+            common::secs(how.auto_period_steps as f64 * c)
+        ),
+        PeriodArg::Seconds(s) => writeln!(
+            t,
+            "# periods: {} s ({} steps) for every node, as given (auto would be {} steps)",
+            common::secs(s),
+            common::secs(how.period_steps),
+            how.auto_period_steps
+        ),
+    };
+    let _ = writeln!(
+        t,
+        "# horizon: {}; any plan that visits every node needs at least {} steps",
+        if how.steps_auto {
+            format!("auto, K = max({MIN_AUTO_STEPS}, {MIN_PERIODS} T + 1, C)")
+        } else {
+            "as given".to_string()
+        },
+        how.cover_lower
+    );
+    for w in &how.warnings {
+        let _ = writeln!(t, "# warning: {w}");
+    }
+    t
 }

@@ -317,7 +317,7 @@ fn pipeline_on_an_imported_grid() {
     // The defaults are in the file: scale and period rule in the header, M and K as keys.
     assert!(text.starts_with("# Imported from"), "{text}");
     assert!(
-        text.contains("--scale 1 --period auto --uavs 3 --steps 500"),
+        text.contains("--scale 15 --period auto --uavs 3 --steps 500"),
         "{text}"
     );
     assert!(

@@ -17,7 +17,10 @@
 //!   1.5 leaves room for collisions and the entry onto the walk. C is the steps a
 //!   constructed plan needs to visit every node once from the starts (the walk cut into M
 //!   pieces, each flown by one UAV after a shortest path to one of its ends), so that the
-//!   first period, counted from the start, fits as well. The visit-rate bound
+//!   first period, counted from the start, fits as well. On a graph with dead ends
+//!   (degree-1 nodes) T is also at least 2 P, P the longest piece of that cut: UAVs
+//!   spread on one walk would meet head-on in the corridors, so each shuttles along its own
+//!   piece instead. The visit-rate bound
 //!   R = ⌈Σ_i m_i / M⌉ (m_i the shortest edge at node i, in steps) is what no fleet of M can
 //!   beat: every visit is followed by leaving the node over one of its edges, and M UAVs fly
 //!   M segments a step;
@@ -83,6 +86,10 @@ pub struct Derivation {
     pub walk_lower: u64,
     /// C: steps in which a constructed plan visits every node once from the starts.
     pub cover_steps: u64,
+    /// P: the longest piece of the cut behind C, steps.
+    pub piece_steps: u64,
+    /// Whether the graph has dead ends, so that T is at least 2 P.
+    pub dead_ends: bool,
     /// Steps that any plan needs to arrive at every node (the rate argument on K).
     pub cover_lower: u64,
     /// T of [`PeriodRule::Auto`], steps (computed even when the period was given).
@@ -384,6 +391,8 @@ pub fn import_patrolling_sim_str(
         walk_steps: walk.steps,
         walk_lower: bounds.walk_lower,
         cover_steps: bounds.cover_steps,
+        piece_steps: bounds.piece_steps,
+        dead_ends: bounds.dead_ends,
         cover_lower,
         auto_period_steps: auto_steps,
         rate_bound_steps,
@@ -526,6 +535,10 @@ struct Bounds {
     walk_steps: u64,
     /// C.
     cover_steps: u64,
+    /// P: the longest piece of the cut behind C, steps.
+    piece_steps: u64,
+    /// Whether some node is a dead end (degree 1).
+    dead_ends: bool,
 }
 
 impl Bounds {
@@ -542,19 +555,31 @@ impl Bounds {
             }
         }
         let walk_lower = shortest_edge.iter().fold(0u64, |a, &m| a.saturating_add(m));
+        let (cover_steps, piece_steps) = cover_steps(walk, starts);
         Bounds {
             shortest_edge,
             walk_lower,
             walk_steps: walk.steps,
-            cover_steps: cover_steps(walk, starts),
+            cover_steps,
+            piece_steps,
+            dead_ends: (0..n).any(|i| topology.degree(i) == 1),
         }
     }
 
-    /// T = max(⌈1.5 L / M⌉, C − 1), at least one step.
+    /// T = max(⌈1.5 L / M⌉, C − 1), and on a graph with dead ends at least 2 P, at least
+    /// one step. A walk into a dead end comes back over the same edges, so UAVs spread on
+    /// one walk meet head-on there (and the builder lets one UAV at a time into a dead-end
+    /// corridor); each UAV shuttling along its own piece of the cut revisits it every 2 P.
     fn auto_period_steps(&self, uavs: usize) -> u64 {
         let spread = (AUTO_PERIOD_FACTOR * self.walk_steps as f64 / uavs.max(1) as f64).ceil();
+        let shuttle = if self.dead_ends && uavs > 1 {
+            2 * self.piece_steps
+        } else {
+            0
+        };
         (spread as u64)
             .max(self.cover_steps.saturating_sub(1))
+            .max(shuttle)
             .max(1)
     }
 
@@ -577,10 +602,11 @@ impl Bounds {
 /// path from its start to one end of the piece. The least bottleneck over every rotation
 /// of the tour is found by bisection; the cut of one rotation is greedy, so C is an upper
 /// bound of what the best plan needs (ignoring collisions), plus one for the start step.
-fn cover_steps(walk: &Walk, starts: &[usize]) -> u64 {
+/// Also returns the longest piece of that cut, steps.
+fn cover_steps(walk: &Walk, starts: &[usize]) -> (u64, u64) {
     let n = walk.tour.len();
     if n < 2 || starts.is_empty() {
-        return 1;
+        return (1, 0);
     }
     let (mut lo, mut hi) = (
         0u64,
@@ -589,18 +615,18 @@ fn cover_steps(walk: &Walk, starts: &[usize]) -> u64 {
     );
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
-        if cover_within(walk, starts, mid) {
+        if cover_within(walk, starts, mid).is_some() {
             hi = mid;
         } else {
             lo = mid + 1;
         }
     }
-    lo + 1
+    (lo + 1, cover_within(walk, starts, lo).unwrap_or(walk.steps))
 }
 
 /// Whether some rotation of the tour cuts into pieces that distinct UAVs fly within
 /// `bound` steps each.
-fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> bool {
+fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> Option<u64> {
     let n = walk.tour.len();
     let d = |a: usize, b: usize| walk.dist[a * n + b];
     let cost = |s: usize, first: usize, last: usize, len: u64| {
@@ -640,10 +666,10 @@ fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> bool {
                 cost(s, p.0, p.1, p.2) <= bound
             })
         {
-            return true;
+            return Some(pieces.iter().map(|p| p.2).max().unwrap_or(0));
         }
     }
-    false
+    None
 }
 
 /// Whether every piece gets its own UAV that can fly it (augmenting paths; M is small).
@@ -879,6 +905,18 @@ mod tests {
                 "{file}: {d:?}"
             );
             assert!(t + 1 >= d.cover_steps, "{file}: {d:?}");
+            // Only the tree and the corridors of example have dead ends; there each UAV
+            // can shuttle its own piece.
+            let dead = s
+                .topology
+                .nodes()
+                .iter()
+                .enumerate()
+                .any(|(i, _)| s.topology.degree(i) == 1);
+            assert_eq!(d.dead_ends, dead, "{file}");
+            if dead {
+                assert!(t >= 2 * d.piece_steps && d.piece_steps > 0, "{file}: {d:?}");
+            }
             // Lower bounds stay below what the construction reaches.
             assert!(d.walk_lower <= d.walk_steps, "{file}: {d:?}");
             assert!(d.rate_bound_steps <= t, "{file}: {d:?}");
@@ -898,11 +936,11 @@ mod tests {
         let walk = closed_walk(&t, 40.0);
         assert_eq!(walk.steps, 12);
         // One UAV at 0 flies 11 edges to visit the other 11 nodes: K = 12.
-        assert_eq!(cover_steps(&walk, &[0]), 12);
+        assert_eq!(cover_steps(&walk, &[0]).0, 12);
         // Two from a base split the ring, one each way: 6 and 5 edges.
-        assert_eq!(cover_steps(&walk, &[0, 0]), 7);
+        assert_eq!(cover_steps(&walk, &[0, 0]).0, 7);
         // Three spread evenly: 3 edges each at most (0..3, 4..7 from 4, 8..11 from 8).
-        assert_eq!(cover_steps(&walk, &[0, 4, 8]), 4);
+        assert_eq!(cover_steps(&walk, &[0, 4, 8]), (4, 3));
         let segments = vec![1; 12];
         let b = Bounds::new(&t, &segments, &walk, &[0, 0]);
         assert_eq!(b.walk_lower, 12);
