@@ -5,12 +5,16 @@
 //!   into `docs/reproduction.md`, `docs/privacy.md` and `docs/figures/`.
 //! - `bench [--quick] [--no-doc]`: the performance targets, measured, written to
 //!   `docs/performance.md`.
+//! - `quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]`:
+//!   every planner on maps, paper scenarios and generated sites, written to
+//!   `docs/quality.md` (`omaco_repro::quality`).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
 mod bench;
+mod quality;
 mod reproduce;
 
 fn root() -> PathBuf {
@@ -24,7 +28,8 @@ fn usage() -> &'static str {
     "usage: cargo xtask <task>\n\
      tasks:\n  \
      reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
-     bench [--quick] [--no-doc]\n"
+     bench [--quick] [--no-doc]\n  \
+     quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]\n"
 }
 
 fn main() -> Result<()> {
@@ -38,6 +43,7 @@ fn main() -> Result<()> {
         "reproduce-paper" => reproduce::run(&root(), &rest),
         "bench" => bench::run(&root(), &rest),
         "bench-child" => bench::child(&rest),
+        "quality" => quality::run(&root(), &rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())

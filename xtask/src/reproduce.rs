@@ -72,7 +72,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
 }
 
 /// The commit the outputs come from, when git can tell.
-fn commit(root: &Path) -> Option<String> {
+pub(crate) fn commit(root: &Path) -> Option<String> {
     let out = std::process::Command::new("git")
         .args(["rev-parse", "--short", "HEAD"])
         .current_dir(root)

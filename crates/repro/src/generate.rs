@@ -19,6 +19,9 @@ pub enum Kind {
     Grid,
     /// A cycle.
     Ring,
+    /// Corridors branching like a tree (an indoor floor plan): each new site continues the
+    /// last corridor or branches off an earlier site; many dead ends, no cycles.
+    Tree,
 }
 
 impl Kind {
@@ -27,6 +30,7 @@ impl Kind {
             "geometric" => Kind::Geometric,
             "grid" => Kind::Grid,
             "ring" => Kind::Ring,
+            "tree" => Kind::Tree,
             _ => return None,
         })
     }
@@ -36,6 +40,7 @@ impl Kind {
             Kind::Geometric => "geometric",
             Kind::Grid => "grid",
             Kind::Ring => "ring",
+            Kind::Tree => "tree",
         }
     }
 }
@@ -102,6 +107,7 @@ pub fn generate(spec: &Spec) -> Result<Scenario, GenerateError> {
         Kind::Geometric => geometric(spec, &mut rng),
         Kind::Grid => grid(spec),
         Kind::Ring => ring(spec),
+        Kind::Tree => tree(spec, &mut rng),
     };
     let topology = Topology::new(nodes, &edges)?;
     let segment_length = 40.0;
@@ -305,13 +311,59 @@ fn ring(spec: &Spec) -> (Vec<Node>, Vec<EdgeInput>) {
     (nodes, edges)
 }
 
+fn tree(spec: &Spec, rng: &mut Pcg64Mcg) -> (Vec<Node>, Vec<EdgeInput>) {
+    let n = spec.nodes;
+    let mut pts: Vec<[f64; 2]> = vec![[0.0, 0.0]];
+    let mut heading: Vec<f64> = vec![0.0];
+    let mut edges = Vec::with_capacity(n.saturating_sub(1));
+    while pts.len() < n {
+        let last = pts.len() - 1;
+        // Mostly extend the newest corridor; otherwise branch off any earlier site at a
+        // right angle, as rooms open off a hallway.
+        let (parent, turn) = if rng.random::<f64>() < 0.7 {
+            (last, (rng.random::<f64>() - 0.5) * 0.6)
+        } else {
+            let side = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            (
+                rng.random_range(0..pts.len()),
+                side * std::f64::consts::FRAC_PI_2,
+            )
+        };
+        let a = heading[parent] + turn;
+        let len = spec.spacing * (0.6 + 0.8 * rng.random::<f64>());
+        let p = [
+            (pts[parent][0] + len * a.cos()).round(),
+            (pts[parent][1] + len * a.sin()).round(),
+        ];
+        // Corridors do not run into each other: keep sites apart, else draw again.
+        if pts
+            .iter()
+            .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) > spec.spacing * 0.4)
+        {
+            edges.push(EdgeInput {
+                a: parent,
+                b: pts.len(),
+                length: None,
+            });
+            pts.push(p);
+            heading.push(a);
+        }
+    }
+    let nodes = pts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| node(i, p[0], p[1]))
+        .collect();
+    (nodes, edges)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn every_kind_validates_and_round_trips() {
-        for kind in [Kind::Geometric, Kind::Grid, Kind::Ring] {
+        for kind in [Kind::Geometric, Kind::Grid, Kind::Ring, Kind::Tree] {
             let s = generate(&Spec::new(kind, 40, 3, 300, 7)).unwrap();
             assert_eq!(s.topology.node_count(), 40);
             let text = s.to_toml_string();
@@ -320,6 +372,21 @@ mod tests {
             s.problem().unwrap();
             // Periods are tight: no larger than a loose tour of the whole site.
             assert!(s.periods[0] > 0.0);
+        }
+    }
+
+    #[test]
+    fn trees_have_corridors_and_dead_ends() {
+        for seed in 1..4 {
+            let s = generate(&Spec::new(Kind::Tree, 60, 3, 300, seed)).unwrap();
+            let t = &s.topology;
+            assert_eq!(t.edges().len(), 59, "a tree");
+            let leaves = (0..60).filter(|&i| t.degree(i) == 1).count();
+            assert!(leaves >= 3, "{leaves} dead ends");
+            // Corridors: most sites sit on a chain (degree 2).
+            let chain = (0..60).filter(|&i| t.degree(i) == 2).count();
+            assert!(chain >= 20, "{chain}");
+            assert_eq!(Kind::parse("tree"), Some(Kind::Tree));
         }
     }
 

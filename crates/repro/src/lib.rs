@@ -7,6 +7,7 @@
 pub mod figures;
 pub mod generate;
 pub mod paper;
+pub mod quality;
 pub mod reproduce;
 pub mod runs;
 pub mod stats;

@@ -65,6 +65,23 @@ impl Summary {
     }
 }
 
+/// The `q`-quantile (0 ≤ q ≤ 1) of `xs` by linear interpolation between order statistics,
+/// infinite values kept (they sort last, so a median over failed runs is infinite); NaN
+/// for an empty sample.
+pub fn quantile(xs: &[f64], q: f64) -> f64 {
+    let mut v: Vec<f64> = xs.iter().copied().filter(|x| !x.is_nan()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let h = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    let (lo, hi) = (v[h.floor() as usize], v[h.ceil() as usize]);
+    if lo == hi || lo.is_infinite() || hi.is_infinite() {
+        return if h.fract() < 0.5 || lo == hi { lo } else { hi };
+    }
+    lo + (hi - lo) * h.fract()
+}
+
 /// The Mann–Whitney U test (two-sided), normal approximation with tie correction and
 /// continuity correction; fine for the 30-seed samples used here. Infinite values rank
 /// above every finite one, as they should for costs.
@@ -161,6 +178,18 @@ mod tests {
         assert_eq!(s.median, 2.5);
         assert!((s.sd - 1.290_994_448_735_805_6).abs() < 1e-12);
         assert_eq!((s.min, s.max), (1.0, 4.0));
+    }
+
+    #[test]
+    fn quantiles_keep_infinite_values() {
+        assert_eq!(quantile(&[3.0, 1.0, 2.0, 4.0], 0.5), 2.5);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.25), 2.0);
+        assert_eq!(
+            quantile(&[1.0, f64::INFINITY, f64::INFINITY], 0.5),
+            f64::INFINITY
+        );
+        assert_eq!(quantile(&[1.0, 2.0, f64::INFINITY], 0.5), 2.0);
+        assert!(quantile(&[], 0.5).is_nan());
     }
 
     #[test]

@@ -418,6 +418,18 @@ pub fn import_patrolling_sim_str(
     })
 }
 
+/// The automatic period T and horizon K that an import would derive (module docs) for a
+/// fleet with these starts on `topology`, at δ = `segment_length`: for sites built by
+/// other means (the generated benchmark sites) that should be judged like imported maps.
+/// Returns (T in steps, K).
+pub fn fleet_defaults(topology: &Topology, segment_length: f64, starts: &[usize]) -> (u64, usize) {
+    let segments = super::file::edge_segments(topology, segment_length);
+    let walk = closed_walk(topology, segment_length);
+    let bounds = Bounds::new(topology, &segments, &walk, starts);
+    let t = bounds.auto_period_steps(starts.len());
+    (t, auto_horizon(t as f64, bounds.cover_steps))
+}
+
 /// K = max([`MIN_AUTO_STEPS`], [`MIN_PERIODS`] T + 1, C): step 1 is the start, so K steps
 /// hold K − 1 steps of flight.
 fn auto_horizon(period_steps: f64, cover_steps: u64) -> usize {
