@@ -623,11 +623,15 @@ mod tests {
 
     #[test]
     fn cells_count_only_feasible_plans_as_meeting_periods() {
-        let mut c = cell("a", &[1.0, 2.0, f64::INFINITY, 3.0], &[0.0, 0.0, 0.0, 0.2]);
+        let inf = f64::INFINITY;
+        let mut c = cell("a", &[1.0, 2.0, 3.0, inf, inf], &[0.0, 0.0, 0.0, 0.0, 0.2]);
         c.feasible[1] = false;
-        assert_eq!(c.share_j1_zero(), 0.5);
-        assert_eq!(c.median_j(), 2.5);
+        assert_eq!(c.share_j1_zero(), 0.6);
+        assert_eq!(c.median_j(), 3.0);
+        // Two of five seeds failed: the upper quartile is infinite.
         assert!(c.iqr_j().is_infinite());
+        let d = cell("b", &[1.0, 2.0, 3.0, 4.0, 5.0], &[0.0; 5]);
+        assert_eq!(d.iqr_j(), 2.0);
     }
 
     #[test]
