@@ -227,9 +227,11 @@ pub fn map_cases(dir: &Path, quick: bool) -> Result<Vec<Case>, QualityError> {
     Ok(out)
 }
 
-/// The generated sites: four kinds at three sizes, periods and horizon as an import of
-/// the same graph would derive them. Sites are denser (100 m, 2.5 segments an edge) as
-/// they grow, so that the horizon of four periods stays near the paper's K.
+/// The generated sites: four kinds at three sizes (20 nodes and 2 UAVs, 80 and 4, 200 and
+/// 8), periods and horizon as an import of the same graph would derive them. Sites are
+/// denser than `generate`'s default (100 m, 2.5 segments an edge) so that the derived
+/// horizon stays near the paper's K: one default-effort colony run on the 200-node tree
+/// (K ≈ 1000) is the most expensive of the benchmark, about 5 s on 2 cores.
 pub fn generated_specs(quick: bool) -> Vec<Spec> {
     let sizes: &[(usize, usize)] = if quick {
         &[(20, 2)]
