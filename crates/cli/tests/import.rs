@@ -99,11 +99,7 @@ fn defaults_come_from_the_graph_and_the_header_says_how() {
         text.contains("horizon: auto, K = max(500, 4 T + 1, C)"),
         "{text}"
     );
-    assert!(
-        s.steps as u64 >= 4 * t + 1 && s.steps >= 500,
-        "K {}",
-        s.steps
-    );
+    assert!(s.steps as u64 > 4 * t && s.steps >= 500, "K {}", s.steps);
     // The first line repeats the import with every value fixed: rerun, same file.
     let first = text.lines().next().unwrap();
     assert!(

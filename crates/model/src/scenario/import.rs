@@ -644,7 +644,7 @@ fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> Option<u64> {
     let cost = |s: usize, first: usize, last: usize, len: u64| {
         d(s, first).min(d(s, last)).saturating_add(len)
     };
-    let mut pieces: Vec<(usize, usize, u64)> = Vec::with_capacity(starts.len());
+    let mut pieces: Vec<Piece> = Vec::with_capacity(starts.len());
     for r in 0..n {
         pieces.clear();
         let mut pos = 0;
@@ -674,7 +674,7 @@ fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> Option<u64> {
             pieces.push((first, last, len));
         }
         if ok
-            && assign(&pieces, starts, &|s, p: &(usize, usize, u64)| {
+            && assign(&pieces, starts, &|s, p: &Piece| {
                 cost(s, p.0, p.1, p.2) <= bound
             })
         {
@@ -684,17 +684,16 @@ fn cover_within(walk: &Walk, starts: &[usize], bound: u64) -> Option<u64> {
     None
 }
 
+/// A piece of the cut: first and last tour node, steps along the tour between them.
+type Piece = (usize, usize, u64);
+
 /// Whether every piece gets its own UAV that can fly it (augmenting paths; M is small).
-fn assign(
-    pieces: &[(usize, usize, u64)],
-    starts: &[usize],
-    can: &dyn Fn(usize, &(usize, usize, u64)) -> bool,
-) -> bool {
+fn assign(pieces: &[Piece], starts: &[usize], can: &dyn Fn(usize, &Piece) -> bool) -> bool {
     fn augment(
         p: usize,
-        pieces: &[(usize, usize, u64)],
+        pieces: &[Piece],
         starts: &[usize],
-        can: &dyn Fn(usize, &(usize, usize, u64)) -> bool,
+        can: &dyn Fn(usize, &Piece) -> bool,
         owner: &mut [usize],
         seen: &mut [bool],
     ) -> bool {
@@ -935,7 +934,7 @@ mod tests {
             assert!(d.cover_lower <= d.cover_steps, "{file}: {d:?}");
             // At least four periods, the paper's K and the cover.
             assert!(d.steps_auto);
-            assert!(s.steps >= 4 * t as usize + 1, "{file}: K {}", s.steps);
+            assert!(s.steps > 4 * t as usize, "{file}: K {}", s.steps);
             assert!(s.steps >= 500 && s.steps as u64 >= d.cover_steps, "{file}");
             assert!(d.warnings.is_empty(), "{file}: {:?}", d.warnings);
             s.problem().unwrap();
@@ -1041,6 +1040,6 @@ mod tests {
             i.derivation.warnings
         );
         // The given horizon is kept, the given period sets the automatic one.
-        assert!(i.scenario.steps >= 4 * 20 + 1);
+        assert!(i.scenario.steps > 4 * 20);
     }
 }
