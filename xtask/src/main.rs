@@ -9,12 +9,16 @@
 //!   (`UPDATE_DOCS=1` on `crates/cli/tests/docs.rs`, which fails on drift without it).
 //! - `sizing [--check] [-- FLAGS]`: `omaco size` on every shipped scenario and map, into
 //!   `docs/sizing.md`.
+//! - `quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]`:
+//!   every planner on maps, paper scenarios and generated sites, written to
+//!   `docs/quality.md` (`omaco_repro::quality`).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
 mod bench;
+mod quality;
 mod reproduce;
 mod sizing;
 
@@ -31,7 +35,8 @@ fn usage() -> &'static str {
      reproduce-paper [--out DIR] [--seeds N] [--quick] [--publish]\n  \
      bench [--quick] [--no-doc]\n  \
      docs\n  \
-     sizing [--check] [-- FLAGS]\n"
+     sizing [--check] [-- FLAGS]\n  \
+     quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]\n"
 }
 
 fn main() -> Result<()> {
@@ -47,6 +52,7 @@ fn main() -> Result<()> {
         "bench-child" => bench::child(&rest),
         "docs" => docs(&root()),
         "sizing" => sizing::run(&root(), &rest),
+        "quality" => quality::run(&root(), &rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())
