@@ -17,15 +17,6 @@ use crate::args::{ReadingArg, SizeArgs};
 use crate::common::{self, Effort};
 use crate::errors::{self, PlannerSource};
 
-/// The strongest planner there is: the local-search one when it is built in.
-fn default_planner() -> &'static str {
-    if omaco_solver::names().contains(&"omaco-ls") {
-        "omaco-ls"
-    } else {
-        "omaco"
-    }
-}
-
 pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
     let loaded = common::load_scenario(a.scenario.as_deref())?;
     let scenario = &loaded.scenario;
@@ -46,7 +37,7 @@ pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
     let name = a
         .planner
         .clone()
-        .unwrap_or_else(|| default_planner().to_string());
+        .unwrap_or_else(|| omaco_solver::DEFAULT_PLANNER.to_string());
     let from = PlannerSource::Flag("--planner");
     let effort = Effort {
         ants: a.ants,

@@ -25,7 +25,10 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let (name, from) = match (&a.planner, &table.name) {
         (Some(p), _) => (p.clone(), PlannerSource::Flag("--planner")),
         (None, Some(p)) => (p.clone(), PlannerSource::At(&name_at)),
-        (None, None) => ("omaco".to_string(), PlannerSource::Flag("--planner")),
+        (None, None) => (
+            omaco_solver::DEFAULT_PLANNER.to_string(),
+            PlannerSource::Flag("--planner"),
+        ),
     };
     let seed = a.seed.or(table.seed).unwrap_or(1);
     let effort = Effort {

@@ -133,7 +133,7 @@ fn make_planner(
 
 /// Plans a scenario and returns the plan.
 ///
-/// ``planner`` and ``seed`` default to the scenario's ``[solver]`` table, else "omaco"
+/// ``planner`` and ``seed`` default to the scenario's ``[solver]`` table, else "omaco-ls"
 /// and 1, as ``omaco solve`` does. Keyword arguments set planner parameters over the
 /// table: ``ants``, ``iterations``, ``alpha``, ``beta``, ``rho``, ``q`` for the colony
 /// planners, ``rollouts`` for the others. The GIL is released while the planner runs;
@@ -155,7 +155,7 @@ fn solve(
     let name = planner
         .map(str::to_string)
         .or_else(|| table.name.clone())
-        .unwrap_or_else(|| "omaco".to_string());
+        .unwrap_or_else(|| omaco_solver::DEFAULT_PLANNER.to_string());
     let seed = seed.or(table.seed).unwrap_or(1);
     let planner = make_planner(&name, table, params)?;
     let pool = match threads {

@@ -111,6 +111,10 @@ pub trait Planner: Send + Sync + std::fmt::Debug {
     ) -> Result<Outcome, Error>;
 }
 
+/// The planner used when neither the command line nor the scenario names one: the
+/// strongest we have (`docs/quality.md`). The paper scenarios name `omaco` themselves.
+pub const DEFAULT_PLANNER: &str = "omaco-ls";
+
 /// Names [`by_name`] knows: the colony configurations, `omaco-ls`, then
 /// [`planners::NAMES`].
 pub fn names() -> Vec<&'static str> {

@@ -171,7 +171,7 @@ def solve(
     threads: Optional[int] = None,
     **params: Union[int, float],
 ) -> Plan:
-    """Plans a scenario; planner and seed default to its [solver] table, else "omaco" and 1."""
+    """Plans a scenario; planner and seed default to its [solver] table, else "omaco-ls" and 1."""
 
 def evaluate(
     scenario: Scenario,
