@@ -420,6 +420,7 @@ mod tests {
             horizon: paths.iter().map(Vec::len).max().unwrap_or(0),
             weight: 0.6,
             reading: None,
+            history: None,
             nodes: vec![
                 node(0, NodeKind::Task, 0.0),
                 node(1, NodeKind::Task, 80.0),
