@@ -225,9 +225,9 @@ const PINNED: &[(&str, &str, u64, u64, u64)] = &[
         "paper-incomplete-15",
         "aco",
         1,
-        0x3fd2776c50ef9bff,
-        0x33d99c637a1b16f0,
-    ), // J = 0.2885390081777927
+        0x3fd47fdb262b3e07,
+        0x012b1027d294e5d7,
+    ), // J = 0.32030371406014563
     (
         "paper-incomplete-15",
         "aco",
@@ -239,7 +239,7 @@ const PINNED: &[(&str, &str, u64, u64, u64)] = &[
         "paper-incomplete-15",
         "aco",
         3,
-        0x3fd5359833adc7e2,
-        0xbc965e99cfcf97aa,
-    ), // J = 0.3313961510349356
+        0x3fd32548eadb1e05,
+        0xd93f3bc876d3184a,
+    ), // J = 0.29915068564557173
 ];

@@ -93,7 +93,16 @@ fn s(p: &Path) -> &str {
 /// solve -> verify -> evaluate -> export (three formats) on `scenario`, in `dir`.
 fn pipeline(dir: &Path, scenario: &Path, task_nodes: usize) {
     let plan = dir.join("plan.json");
-    let mut args = vec!["solve", s(scenario), "--seed", "3", "--out", s(&plan)];
+    let mut args = vec![
+        "solve",
+        s(scenario),
+        "--planner",
+        "omaco",
+        "--seed",
+        "3",
+        "--out",
+        s(&plan),
+    ];
     args.extend_from_slice(FAST);
     let out = ok(dir, &args);
     for key in [
@@ -337,6 +346,22 @@ fn pipeline_on_an_imported_grid() {
     );
     assert_eq!(listing(dir.path()), vec!["grid.toml"]);
     pipeline(dir.path(), &toml, 25);
+
+    // An imported scenario names no planner: solve takes omaco-ls, the default.
+    let default = dir.path().join("default.json");
+    let out = ok(
+        dir.path(),
+        &["solve", s(&toml), "--rollouts", "64", "--out", s(&default)],
+    );
+    assert!(
+        out.stdout.contains("planner       omaco-ls"),
+        "{}",
+        out.stdout
+    );
+    assert_eq!(
+        PlanFile::read(&default).unwrap().planner.params["effort"],
+        64
+    );
 
     // Explicit settings.
     let big = dir.path().join("grid-big.toml");

@@ -650,6 +650,7 @@ mod tests {
             maps: Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/maps/patrolling_sim"),
             seeds: 3,
             planners: Some(vec![
+                "omaco-ls".into(),
                 "omaco".into(),
                 "cyclic".into(),
                 "conscientious".into(),
@@ -661,9 +662,9 @@ mod tests {
         let mut lines = Vec::new();
         let out = run(&opts, &mut |l| lines.push(l.to_string())).unwrap();
         assert_eq!(out.instances, 3);
-        assert_eq!(out.candidate, "omaco");
-        assert_eq!(out.plans_checked, 3 * 3 * 3);
-        assert_eq!(lines.len(), 9, "{lines:?}");
+        assert_eq!(out.candidate, "omaco-ls");
+        assert_eq!(out.plans_checked, 3 * 4 * 3);
+        assert_eq!(lines.len(), 12, "{lines:?}");
         let md = std::fs::read_to_string(&out.report).unwrap();
         assert!(md.contains("## Verdict per instance"), "{md}");
         assert!(
@@ -677,7 +678,7 @@ mod tests {
         assert!(md.contains(READING.trim_end()), "the reading is included");
         // One row per instance in the verdict table, one per instance and planner below.
         let csv = std::fs::read_to_string(dir.path().join("quality.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 1 + 9);
+        assert_eq!(csv.lines().count(), 1 + 12);
         for f in &out.files {
             assert!(std::fs::metadata(f).unwrap().len() > 0, "{}", f.display());
         }

@@ -96,6 +96,13 @@ impl Work {
                 };
                 (ants * iterations, iterations, ants, layers)
             }
+            // omaco-ls: `effort` constructions in rounds of `batch` (its colony part uses a
+            // shared layer).
+            _ if num("effort").is_some() => {
+                let e = num("effort").unwrap_or(1.0);
+                let batch = num("batch").unwrap_or(16.0).max(1.0);
+                (e, e / batch, batch.min(e), 1.0)
+            }
             _ => {
                 let r = num("rollouts").unwrap_or(1.0);
                 (r, 0.0, r.min(ROLLOUT_SLOTS), 0.0)
