@@ -54,7 +54,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         if colony && a.rollouts.is_some() {
             eprintln!("omaco: note: --rollouts is for non-colony planners; {name} ignores it");
         }
-        if !colony && (a.ants.is_some() || a.iterations.is_some()) {
+        // omaco-ls takes its effort from ants × iterations (or --rollouts).
+        let effort_from_table = planner.params().contains_key("effort");
+        if !colony && !effort_from_table && (a.ants.is_some() || a.iterations.is_some()) {
             eprintln!(
                 "omaco: note: --ants and --iterations are for the colony planners; {name} \
                  ignores them (use --rollouts)"

@@ -109,9 +109,12 @@ fn make_planner(
 ) -> PyResult<Box<dyn Planner>> {
     let (table, rollouts, given) = table_with(table, params)?;
     let planner = omaco_solver::by_name(name, &table).map_err(|e| errors::solver(e, "planner"))?;
-    let colony = planner.params().contains_key("ants");
-    let takes: &[&str] = if colony {
+    let recorded = planner.params();
+    // omaco-ls takes its effort from ants × iterations (as the CLI's table) or rollouts.
+    let takes: &[&str] = if recorded.contains_key("ants") {
         COLONY_PARAMS
+    } else if recorded.contains_key("effort") {
+        &["ants", "iterations", "rollouts"]
     } else {
         ROLLOUT_PARAMS
     };
