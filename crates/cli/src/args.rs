@@ -251,7 +251,7 @@ pub struct SolveArgs {
     /// Scenario file, or a built-in name [default: the built-in paper-complete-10]
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: Option<PathBuf>,
-    /// Planner (omaco, aco, random, conscientious, ...) [default: scenario's solver.name, then omaco]
+    /// Planner (omaco-ls, omaco, aco, random, conscientious, ...) [default: scenario's solver.name, then omaco-ls]
     #[arg(short, long, value_name = "NAME")]
     pub planner: Option<String>,
     /// Random seed [default: scenario's solver.seed, then 1]
@@ -263,7 +263,7 @@ pub struct SolveArgs {
     /// Iterations of a colony planner [default: scenario's solver.iterations, then 200]
     #[arg(long, value_name = "N", value_parser = positive, allow_hyphen_values = true)]
     pub iterations: Option<usize>,
-    /// Constructions of a non-colony planner (random, markov, ...) [default: 1]
+    /// Constructions of a non-colony planner (random, markov, ...; omaco-ls: its whole effort) [default: 1; omaco-ls: ants x iterations]
     #[arg(long, value_name = "R", value_parser = positive, allow_hyphen_values = true)]
     pub rollouts: Option<usize>,
     /// Pheromone layout of a colony planner [default: scenario's solver.pheromone, then shared]
@@ -537,7 +537,7 @@ pub struct SizeArgs {
     /// Scenario file, or a built-in name [default: the built-in paper-complete-10]
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: Option<PathBuf>,
-    /// Planner [default: omaco-ls when it exists, else omaco]
+    /// Planner [default: omaco-ls]
     #[arg(short, long, value_name = "NAME")]
     pub planner: Option<String>,
     /// Seeds 1..=N for every fleet size
