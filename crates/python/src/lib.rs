@@ -14,6 +14,14 @@ mod errors;
 mod plan;
 mod scenario;
 
+/// What the CLI's `errors.rs` (compiled in for its messages) calls once it has checked an
+/// output folder: the binary registers the folder with its SIGINT/SIGTERM clean-up. An
+/// extension module must leave the interpreter's signal handling alone, so here the call
+/// does nothing; the atomic writer still never leaves a partial plan.
+mod cleanup {
+    pub(crate) fn watch(_folder: &std::path::Path) {}
+}
+
 use std::time::Instant;
 
 use omaco_model::{Plan, PlanFile, PlannerInfo, SolverTable};
