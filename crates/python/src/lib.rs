@@ -214,6 +214,11 @@ fn solve(
             },
             outcome.history.forced_in_plan,
         )
+        // As `omaco solve` writes it: the convergence history travels with the plan.
+        .with_history(omaco_model::RunHistory::new(
+            &outcome.history.best_per_iteration,
+            outcome.history.best_iteration,
+        ))
     });
     Ok(PyPlan {
         file,
