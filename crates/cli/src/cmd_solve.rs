@@ -137,6 +137,8 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         )
     } else if let Some(r) = params.get("rollouts") {
         format!(" (rollouts {r})")
+    } else if let Some(e) = params.get("effort") {
+        format!(" (effort {e} constructions)")
     } else {
         String::new()
     };
