@@ -58,7 +58,27 @@ pub struct Decision<'a> {
     step_seconds: f64,
 }
 
-impl Decision<'_> {
+impl<'a> Decision<'a> {
+    /// UAV `m` deciding at task node `from` at 0-based step `k0`.
+    fn at(
+        last_visit: &'a [f64],
+        problem: &Problem,
+        m: usize,
+        k0: u32,
+        from: u32,
+        previous: Option<u32>,
+    ) -> Self {
+        Decision {
+            uav: m,
+            from,
+            step: k0,
+            previous,
+            last_visit,
+            now: k0 as f64,
+            step_seconds: problem.instance.step_seconds,
+        }
+    }
+
     /// The step of task node `j`'s last visit (0 when none since k = 1) and the current
     /// step, as exact floats: f_{k,j} = (now - last) c.
     #[inline]
@@ -535,15 +555,8 @@ impl Builder {
         let i = self.target[m];
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
-        let d = Decision {
-            uav: m,
-            from: i,
-            step: k0,
-            previous: (self.prev[m] != NONE).then_some(self.prev[m]),
-            last_visit: &self.last_visit,
-            now: k0 as f64,
-            step_seconds: problem.instance.step_seconds,
-        };
+        let previous = (self.prev[m] != NONE).then_some(self.prev[m]);
+        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
         // The usual case, in one pass: candidates that are neither taboo nor locked nor in
         // conflict, with their total score for the roulette.
         let len = arcs.len();
@@ -647,7 +660,7 @@ impl Builder {
             });
             if ok {
                 let pick = self.replay[c].local as usize;
-                self.commit(problem, policy, &d_parts(&d), m, k0, pick);
+                self.commit(problem, policy, m, k0, (i, previous), pick);
                 return;
             }
             // The log no longer applies to this UAV: the policy takes over.
@@ -726,7 +739,7 @@ impl Builder {
             choose(cands, selection, rng, |c| c.conflicts == least)
                 .expect("a task node has at least one edge in a connected graph")
         };
-        self.commit(problem, policy, &d_parts(&d), m, k0, pick);
+        self.commit(problem, policy, m, k0, (i, previous), pick);
     }
 
     /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
@@ -735,24 +748,15 @@ impl Builder {
         &mut self,
         problem: &Problem,
         policy: &mut P,
-        parts: &DecisionParts,
         m: usize,
         k0: u32,
+        (i, previous): (u32, Option<u32>),
         pick: usize,
     ) {
         let graph = &problem.graph;
-        let i = parts.from;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
-        let d = Decision {
-            uav: m,
-            from: i,
-            step: k0,
-            previous: parts.previous,
-            last_visit: &self.last_visit,
-            now: k0 as f64,
-            step_seconds: problem.instance.step_seconds,
-        };
+        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
         let fl = self.flags[pick];
         self.stats.taboo_released += (fl & 1 != 0) as usize;
         self.stats.lock_released += (fl & 2 != 0) as usize;
@@ -816,20 +820,6 @@ impl Builder {
         if let Some(slot) = tail.first_mut() {
             *slot = a.to;
         }
-    }
-}
-
-/// What [`Builder::commit`] needs of a decision beyond the builder's own state.
-#[derive(Debug, Clone, Copy)]
-struct DecisionParts {
-    from: u32,
-    previous: Option<u32>,
-}
-
-fn d_parts(d: &Decision<'_>) -> DecisionParts {
-    DecisionParts {
-        from: d.from,
-        previous: d.previous,
     }
 }
 
