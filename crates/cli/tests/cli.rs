@@ -4,20 +4,14 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use omaco_cli::{export, geo::Origin, wpl};
 use omaco_model::PlanFile;
 use serde_json::Value;
 use tempfile::TempDir;
 
-const COMPLETE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/scenarios/paper-complete-10.toml"
-);
-const INCOMPLETE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/scenarios/paper-incomplete-15.toml"
-);
+mod common;
+use common::{COMPLETE, INCOMPLETE, ok, run};
+
 const GRID: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../configs/maps/patrolling_sim/grid.graph"
@@ -25,36 +19,6 @@ const GRID: &str = concat!(
 
 /// Small colony settings that keep the suite fast.
 const FAST: &[&str] = &["--ants", "4", "--iterations", "10", "--quiet"];
-
-#[derive(Debug)]
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-#[track_caller]
-fn run(dir: &Path, args: &[&str]) -> Out {
-    let out = Command::cargo_bin("omaco")
-        .unwrap()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    }
-}
-
-/// Runs and expects exit 0.
-#[track_caller]
-fn ok(dir: &Path, args: &[&str]) -> Out {
-    let out = run(dir, args);
-    assert_eq!(out.code, 0, "omaco {args:?} failed: {out:?}");
-    out
-}
 
 /// Runs and expects exit 2 with one line `omaco: error: ...` that holds every needle.
 #[track_caller]

@@ -8,53 +8,19 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use omaco_cli::mission::ARRIVAL_TOLERANCE_S;
 use omaco_model::PlanFile;
 use omaco_model::planfile::NodeKind;
 use serde_json::Value;
 use tempfile::TempDir;
 
-const COMPLETE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/scenarios/paper-complete-10.toml"
-);
-const INCOMPLETE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/scenarios/paper-incomplete-15.toml"
-);
+mod common;
+use common::{COMPLETE, INCOMPLETE, ok, run};
+
 const CLI_DOC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/cli.md");
 
 /// WGS84 equatorial radius: the documented conversion, written again here.
 const R: f64 = 6_378_137.0;
-
-#[derive(Debug)]
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(dir: &Path, args: &[&str]) -> Out {
-    let out = Command::cargo_bin("omaco")
-        .unwrap()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    }
-}
-
-#[track_caller]
-fn ok(dir: &Path, args: &[&str]) -> Out {
-    let out = run(dir, args);
-    assert_eq!(out.code, 0, "omaco {args:?} failed: {out:?}");
-    out
-}
 
 #[track_caller]
 fn bad(dir: &Path, args: &[&str], needles: &[&str]) {

@@ -6,38 +6,13 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
 use tempfile::TempDir;
 
-const COMPLETE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/scenarios/paper-complete-10.toml"
-);
+mod common;
+use common::{COMPLETE, run};
 
 const FAST: &[&str] = &["--ants", "4", "--iterations", "5", "--quiet"];
-
-#[derive(Debug)]
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-#[track_caller]
-fn run(dir: &Path, args: &[&str]) -> Out {
-    let out = Command::cargo_bin("omaco")
-        .unwrap()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    }
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

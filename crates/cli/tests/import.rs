@@ -2,11 +2,12 @@
 //! graph, the header that says how, and the warnings and errors for values that cannot work.
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
 use omaco_model::{PlanFile, Scenario};
 use tempfile::TempDir;
+
+mod common;
+use common::{ok, run};
 
 const MAPS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -15,34 +16,6 @@ const MAPS: &str = concat!(
 
 fn map(name: &str) -> String {
     format!("{MAPS}{name}.graph")
-}
-
-#[derive(Debug)]
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(dir: &Path, args: &[&str]) -> Out {
-    let out = Command::cargo_bin("omaco")
-        .unwrap()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    }
-}
-
-#[track_caller]
-fn ok(dir: &Path, args: &[&str]) -> Out {
-    let out = run(dir, args);
-    assert_eq!(out.code, 0, "omaco {args:?}: {out:?}");
-    out
 }
 
 /// The number after `key` in a header line such as "# L = 147 steps".

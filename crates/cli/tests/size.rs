@@ -1,11 +1,12 @@
 //! `omaco size`: the smallest fleet, the period factor, the files it writes, and bad input.
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
 use omaco_model::PlanFile;
 use tempfile::TempDir;
+
+mod common;
+use common::run;
 
 /// A fast planner and few seeds keep the suite quick in a debug build.
 const FAST: &[&str] = &[
@@ -17,27 +18,6 @@ const FAST: &[&str] = &[
     "2",
     "--quiet",
 ];
-
-#[derive(Debug)]
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(dir: &Path, args: &[&str]) -> Out {
-    let out = Command::cargo_bin("omaco")
-        .unwrap()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-    }
-}
 
 /// The number after `prefix` on the line that starts with `line`.
 fn number_after(text: &str, line: &str, prefix: &str) -> Option<f64> {
