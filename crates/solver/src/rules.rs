@@ -123,6 +123,13 @@ pub trait Policy {
 
     /// Called before each construction.
     fn reset(&mut self, _uavs: usize) {}
+
+    /// Whether the taboo applies (not back to the node just left). OMACO's transition rule
+    /// has it (`model.md`, (19)); constraint (6) does not forbid turning back at a task
+    /// node, so a policy that aims beyond the neighbours may go without it.
+    fn taboo(&self) -> bool {
+        true
+    }
 }
 
 /// Counts of one construction.
@@ -579,7 +586,7 @@ impl Builder {
             (&self.res_head[..], &self.res_next[..], &self.res_step[..]);
         let horizon = self.horizon;
         let corridor_arcs = &corridors.arc[base..base + len];
-        let prev = self.prev[m];
+        let prev = if policy.taboo() { self.prev[m] } else { NONE };
         let trips = &corridors.round_trip[base..base + len];
         for (((((a, sc), fl), cf), &corridor), &trip) in arcs
             .iter()

@@ -153,3 +153,71 @@ impl omaco_solver::rules::Policy for Uniform {
         1.0
     }
 }
+
+/// A ring of `n` nodes 100 m apart (about two segments an edge), `m` UAVs spread on it.
+fn ring(n: usize, m: usize, period: f64) -> Problem {
+    let r = 100.0 * n as f64 / std::f64::consts::TAU;
+    let nodes: Vec<Node> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            Node {
+                id: format!("r{i}"),
+                x: r * a.cos(),
+                y: r * a.sin(),
+            }
+        })
+        .collect();
+    let edges: Vec<EdgeInput> = (0..n)
+        .map(|i| EdgeInput {
+            a: i,
+            b: (i + 1) % n,
+            length: None,
+        })
+        .collect();
+    Scenario {
+        name: "ring".into(),
+        topology: Topology::new(nodes, &edges).unwrap(),
+        complete: false,
+        periods: vec![period; n],
+        segment_length: 40.0,
+        speed: 8.0,
+        starts: (0..m).map(|u| u * n / m).collect(),
+        shared_start: false,
+        steps: 500,
+        cost: CostSettings::default(),
+        solver: SolverTable::default(),
+    }
+    .problem()
+    .unwrap()
+}
+
+#[test]
+fn on_a_ring_it_turns_back_at_task_nodes_and_beats_the_colony() {
+    // Under the taboo a UAV on a ring can only go round, so every period of a node is the
+    // same few values; turning back at a task node (allowed by constraint (6)) is the
+    // only freedom, and omaco-ls uses it.
+    let p = ring(12, 2, 600.0);
+    let ours = OmacoLs::new(600).plan(&p, 1, &mut Silent).unwrap();
+    assert!(check(&p.instance, &ours.plan).is_feasible());
+    let g = &p.graph;
+    let turns = ours
+        .plan
+        .paths
+        .iter()
+        .map(|path| {
+            let tasks: Vec<u32> = path.iter().copied().filter(|&v| g.is_task(v)).collect();
+            tasks.windows(3).filter(|w| w[0] == w[2]).count()
+        })
+        .sum::<usize>();
+    assert!(turns > 0, "no UAV ever turned back");
+    let colony = by_name("omaco", &SolverTable::default())
+        .unwrap()
+        .plan(&p, 1, &mut Silent)
+        .unwrap();
+    assert!(
+        ours.costs.j < colony.costs.j,
+        "omaco-ls J {} against omaco J {}",
+        ours.costs.j,
+        colony.costs.j
+    );
+}

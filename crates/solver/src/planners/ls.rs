@@ -6,7 +6,11 @@
 //!    node picks a target among them by how overdue it will be on arrival against its
 //!    period and by distance, and flies the shortest path there; every task node on the way
 //!    is a visit, and the walk is still made of whole edges under the builder's rules.
-//!    Targets are claimed: another UAV does not aim at a node already aimed at.
+//!    Targets are claimed: another UAV does not aim at a node already aimed at. Half the
+//!    constructions of the target policy may turn back at a task node (no taboo: the
+//!    taboo is OMACO's transition rule, not a constraint; constraint (6) only forbids
+//!    turning on a virtual node), so a target behind the UAV is reached directly: on
+//!    rings and corridors this is the only freedom there is.
 //! 2. Seeds: the plans of the cheap planners (cyclic, conscientious, heuristic-conscientious,
 //!    greedy-overdue), an OMACO run on 30 % of the effort, and rollouts of the target
 //!    policy; the search starts from the best of them, so it never ends worse than any.
@@ -16,7 +20,13 @@
 //!    while the others keep their logged moves as long as the rules allow. The policy is,
 //!    half the time each, the target policy with freshly drawn weights or OMACO's
 //!    transition rule with the pheromone the seed run left. The best candidate (by the one
-//!    ranking, [`crate::better`]) replaces the incumbent when it ranks above it.
+//!    ranking, [`crate::better`]) replaces the incumbent when it ranks above it. While the
+//!    incumbent misses a period, half of the re-routes start inside one of its overdue
+//!    gaps, and the odd candidates rebuild a second incumbent instead: the most punctual
+//!    plan found (clean, then lowest J1, then the ranking). The J ranking alone drifts
+//!    towards entropy at a small overdue; the second incumbent keeps a line of plans that
+//!    meet every period and improves their entropy. What is returned is the best plan by
+//!    the one ranking, whichever line found it.
 //!
 //! Same seed, same plan on any number of threads: candidate z of round r draws from
 //! stream (seed, r, z), and the round is reduced in candidate order.
@@ -186,6 +196,8 @@ struct Weights {
     /// Preference for the task nodes with the fewest visits so far: the node with the
     /// fewest periods bounds the minimum entropy (H_i <= ln of its periods).
     rarity: f64,
+    /// May turn back at a task node (no taboo).
+    turn: bool,
 }
 
 /// The target policy: aims at a task node beyond the neighbours and flies towards it.
@@ -219,6 +231,7 @@ impl<'a> Aim<'a> {
                 distance: 1.0,
                 balance: 0.0,
                 rarity: 0.0,
+                turn: false,
             },
             visits: vec![0; problem.instance.task_count],
             t_max: problem.instance.periods.iter().copied().fold(0.0, f64::max),
@@ -234,6 +247,7 @@ impl<'a> Aim<'a> {
             distance: 3.0 * rng.random::<f64>(),
             balance: rng.random::<f64>(),
             rarity: 2.0 * rng.random::<f64>(),
+            turn: rng.random::<f64>() < 0.5,
         };
         self.rng = rng::stream(rng.random(), 1, 1);
     }
@@ -342,6 +356,13 @@ impl Policy for Aim<'_> {
         self.visits[arc.to as usize] += 1;
     }
 
+    fn taboo(&self) -> bool {
+        // Without it a target behind the UAV is reached by turning back at the node it
+        // stands on (corridors and rings); with it the UAV sweeps on. Drawn per
+        // construction, like the weights: neither is better on every site.
+        !self.weights.turn
+    }
+
     fn reset(&mut self, uavs: usize) {
         self.visits.fill(0);
         self.target.clear();
@@ -410,13 +431,52 @@ fn ahead(a: (&Costs, &BuildStats, f64), b: (&Costs, &BuildStats, f64)) -> bool {
     crate::better(a.0, a.1, b.0, b.1) || (!crate::better(b.0, b.1, a.0, a.1) && a.2 < b.2)
 }
 
+/// The ranking of the second incumbent, the most punctual plan: clean first, then lower
+/// J1, then the one ranking. It steers part of the search into plans that meet every
+/// period, where the J ranking alone drifts towards entropy at a small overdue; what is
+/// returned is still the best plan by the one ranking.
+fn punctual(a: (&Costs, &BuildStats, f64), b: (&Costs, &BuildStats, f64)) -> bool {
+    if a.1.clean() != b.1.clean() {
+        return a.1.clean();
+    }
+    if a.0.j1 != b.0.j1 {
+        return a.0.j1 < b.0.j1;
+    }
+    ahead(a, b)
+}
+
 struct Slot<'a> {
     builder: Builder,
     aim: Aim<'a>,
     costs: Costs,
 }
 
-/// Flies `policy` from the incumbent's log (or afresh without one).
+/// The overdue gaps of a plan (`paths` flat, UAV after UAV): the 0-based steps of two
+/// consecutive visits of a task node, the start k = 1 counting as one for every node,
+/// further apart than its period (equation (9) against T_i), into `out`.
+fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut Vec<(u32, u32)>) {
+    let inst = &problem.instance;
+    let k = inst.horizon;
+    last.clear();
+    last.resize(inst.task_count, 0);
+    out.clear();
+    for t in 1..k {
+        for path in paths.chunks(k) {
+            let i = path[t];
+            if problem.graph.is_task(i) {
+                let from = last[i as usize];
+                if (t as u32 - from) as f64 * inst.step_seconds > inst.periods[i as usize] {
+                    out.push((from, t as u32));
+                }
+                last[i as usize] = t as u32;
+            }
+        }
+    }
+}
+
+/// Flies `policy` from the incumbent's log (or afresh without one). With `gaps` (the
+/// incumbent's overdue gaps) the cut falls inside one of them, where a re-route can still
+/// bring a UAV to the overdue node in time.
 #[allow(clippy::too_many_arguments)]
 fn candidate<P: Policy + ?Sized>(
     builder: &mut Builder,
@@ -425,12 +485,18 @@ fn candidate<P: Policy + ?Sized>(
     exclusion: bool,
     rng: &mut Rng,
     incumbent: Option<&[Logged]>,
+    gaps: &[(u32, u32)],
     uavs: usize,
 ) -> Costs {
     let k = problem.instance.horizon;
     match incumbent {
         Some(log) => {
-            let cut = rng.random_range(0..k.max(1) as u32);
+            let cut = if gaps.is_empty() || rng.random::<f64>() < 0.5 {
+                rng.random_range(0..k.max(1) as u32)
+            } else {
+                let (from, to) = gaps[rng.random_range(0..gaps.len())];
+                rng.random_range(from..to)
+            };
             // Mostly one UAV re-routed from the cut, the others kept; now and then the
             // whole fleet's suffix.
             let reroute = (rng.random::<f64>() < 0.8).then(|| rng.random_range(0..uavs));
@@ -482,10 +548,18 @@ impl Planner for OmacoLs {
         let targets = Targets::new(&problem.graph, BALL);
         let mut history = History::default();
         let mut best: Option<Found> = None;
-        let offer = |best: &mut Option<Found>, f: Found| {
+        let mut most_punctual: Option<Found> = None;
+        let offer = |best: &mut Option<Found>, most_punctual: &mut Option<Found>, f: Found| {
+            let me = (&f.costs, &f.stats, f.soft);
+            if most_punctual
+                .as_ref()
+                .is_none_or(|b| punctual(me, (&b.costs, &b.stats, b.soft)))
+            {
+                *most_punctual = Some(f.clone());
+            }
             if best
                 .as_ref()
-                .is_none_or(|b| ahead((&f.costs, &f.stats, f.soft), (&b.costs, &b.stats, b.soft)))
+                .is_none_or(|b| ahead(me, (&b.costs, &b.stats, b.soft)))
             {
                 *best = Some(f);
             }
@@ -514,7 +588,7 @@ impl Planner for OmacoLs {
             if let Ok(out) = planner.plan(problem, seed, &mut Silent) {
                 history.constructions += out.history.constructions;
                 if let Some(f) = replay_plan(&out.plan, &mut history) {
-                    offer(&mut best, f);
+                    offer(&mut best, &mut most_punctual, f);
                 }
             }
         }
@@ -535,7 +609,7 @@ impl Planner for OmacoLs {
             transition = Some(t);
             history.constructions += out.history.constructions;
             if let Some(f) = replay_plan(&out.plan, &mut history) {
-                offer(&mut best, f);
+                offer(&mut best, &mut most_punctual, f);
             }
         }
 
@@ -554,12 +628,29 @@ impl Planner for OmacoLs {
                 costs: Costs::combine(0.0, 0.0, 1.0),
             })
             .collect();
+        let (mut gaps, mut last_scratch) = (Vec::new(), Vec::new());
         for round in 0..rounds {
-            let incumbent = best
+            let fresh = round < fresh_rounds;
+            let main = best.as_ref().map(|b| &b.log[..]).filter(|_| !fresh);
+            // The odd candidates rebuild the most punctual plan while the best one misses a
+            // period and the punctual one is clean.
+            let second = most_punctual
                 .as_ref()
-                .map(|b| &b.log[..])
-                .filter(|_| round >= fresh_rounds);
+                .filter(|p| {
+                    !fresh && p.stats.clean() && best.as_ref().is_some_and(|b| b.costs.j1 > 0.0)
+                })
+                .map(|p| &p.log[..]);
+            // The best plan's overdue gaps, where re-routes aim half the time: mending the
+            // small overdue of a plan with high entropy is how a punctual one is found.
+            gaps.clear();
+            if let Some(b) = best.as_ref().filter(|b| !fresh && b.costs.j1 > 0.0) {
+                overdue_gaps(problem, &b.paths, &mut last_scratch, &mut gaps);
+            }
             slots.par_iter_mut().enumerate().for_each(|(z, s)| {
+                let (incumbent, gaps) = match second {
+                    Some(log) if z % 2 == 1 => (Some(log), &[][..]),
+                    _ => (main, &gaps[..]),
+                };
                 let mut rng = rng::stream(seed, round as u64 + 1, z as u64);
                 s.aim.draw(&mut rng);
                 // Half the candidates go on by the colony's rule with its pheromone (OMACO's
@@ -574,6 +665,7 @@ impl Planner for OmacoLs {
                             true,
                             &mut rng,
                             incumbent,
+                            gaps,
                             uavs,
                         )
                     }
@@ -584,11 +676,13 @@ impl Planner for OmacoLs {
                         false,
                         &mut rng,
                         incumbent,
+                        gaps,
                         uavs,
                     ),
                 };
             });
             let mut pick: Option<(usize, f64)> = None;
+            let mut pick_punctual: Option<(usize, f64)> = None;
             for (z, s) in slots.iter().enumerate() {
                 history.constructions += 1;
                 history.forced_total += s.builder.stats().forced;
@@ -604,16 +698,32 @@ impl Planner for OmacoLs {
                 {
                     pick = Some((z, me.2));
                 }
+                let over = pick_punctual.is_none_or(|(p, soft)| {
+                    punctual(me, (&slots[p].costs, &slots[p].builder.stats(), soft))
+                });
+                if over
+                    && most_punctual
+                        .as_ref()
+                        .is_none_or(|b| punctual(me, (&b.costs, &b.stats, b.soft)))
+                {
+                    pick_punctual = Some((z, me.2));
+                }
             }
-            if let Some((p, soft)) = pick {
+            let found = |(p, soft): (usize, f64)| {
                 let s = &slots[p];
-                best = Some(Found {
+                Found {
                     log: s.builder.log().to_vec(),
                     paths: s.builder.flat_paths().to_vec(),
                     costs: s.costs,
                     stats: s.builder.stats(),
                     soft,
-                });
+                }
+            };
+            if let Some(p) = pick_punctual {
+                most_punctual = Some(found(p));
+            }
+            if let Some(p) = pick {
+                best = Some(found(p));
             }
             let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.costs.j);
             history.best_per_iteration.push(best_j);
@@ -632,5 +742,64 @@ impl Planner for OmacoLs {
             costs: best.costs,
             history,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planners::with_rollouts;
+
+    #[test]
+    fn overdue_gaps_are_where_j1_comes_from() {
+        let text = include_str!("../../../../configs/scenarios/paper-complete-10.toml");
+        let p = omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let inst = &p.instance;
+        let k = inst.horizon;
+        let (mut last, mut gaps) = (Vec::new(), Vec::new());
+        let mut seen_overdue = false;
+        for (name, seed) in [
+            ("random", 1),
+            ("random", 2),
+            ("cyclic", 1),
+            ("greedy-overdue", 1),
+        ] {
+            let out = with_rollouts(name, 1)
+                .unwrap()
+                .plan(&p, seed, &mut Silent)
+                .unwrap();
+            overdue_gaps(&p, &out.plan.paths.concat(), &mut last, &mut gaps);
+            // Independently: each node's visit steps (the start k = 1 counting for all).
+            let mut expected = Vec::new();
+            let mut j1: f64 = 0.0;
+            for i in 0..inst.task_count as u32 {
+                let mut prev = 0;
+                for t in 1..k {
+                    if out.plan.paths.iter().any(|q| q[t] == i) {
+                        let gap = (t - prev) as f64 * inst.step_seconds;
+                        let period = inst.periods[i as usize];
+                        if gap > period {
+                            expected.push((prev as u32, t as u32));
+                            j1 = j1.max((gap - period) / period);
+                        }
+                        prev = t;
+                    }
+                }
+            }
+            let mut got = gaps.clone();
+            got.sort_unstable();
+            expected.sort_unstable();
+            assert_eq!(got, expected, "{name} {seed}");
+            assert!(
+                (j1 - out.costs.j1).abs() < 1e-9,
+                "{name} {seed}: {j1} vs {}",
+                out.costs.j1
+            );
+            seen_overdue |= !gaps.is_empty();
+        }
+        assert!(seen_overdue, "the random plans should miss some period");
     }
 }
