@@ -22,7 +22,8 @@
 //!    transition rule with the pheromone the seed run left. The best candidate (by the one
 //!    ranking, [`crate::better`]) replaces the incumbent when it ranks above it. While the
 //!    incumbent misses a period, half of the re-routes start inside one of its overdue
-//!    gaps, and the odd candidates rebuild a second incumbent instead: the most punctual
+//!    gaps (once it meets every period, just before a visit of its node of least entropy,
+//!    re-routing the UAV that made it), and the odd candidates rebuild a second incumbent instead: the most punctual
 //!    plan found (clean, then lowest J1, then the ranking). The J ranking alone drifts
 //!    towards entropy at a small overdue; the second incumbent keeps a line of plans that
 //!    meet every period and improves their entropy. What is returned is the best plan by
@@ -417,6 +418,8 @@ struct Found {
     costs: Costs,
     stats: BuildStats,
     soft: f64,
+    /// H_i per task node.
+    entropies: Vec<f64>,
 }
 
 /// A smooth companion of the minimum entropy, Σ_i exp(-4 H_i): J moves in steps (one more
@@ -451,10 +454,14 @@ struct Slot<'a> {
     costs: Costs,
 }
 
+/// Where a re-route may mend a plan: `(from, to, uav)`, a cut in `from..to` and the UAV to
+/// re-route (`NONE`: any).
+type Focus = (u32, u32, u32);
+
 /// The overdue gaps of a plan (`paths` flat, UAV after UAV): the 0-based steps of two
 /// consecutive visits of a task node, the start k = 1 counting as one for every node,
-/// further apart than its period (equation (9) against T_i), into `out`.
-fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut Vec<(u32, u32)>) {
+/// further apart than its period (equation (9) against T_i), into `out` (any UAV).
+fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut Vec<Focus>) {
     let inst = &problem.instance;
     let k = inst.horizon;
     last.clear();
@@ -466,7 +473,7 @@ fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut
             if problem.graph.is_task(i) {
                 let from = last[i as usize];
                 if (t as u32 - from) as f64 * inst.step_seconds > inst.periods[i as usize] {
-                    out.push((from, t as u32));
+                    out.push((from, t as u32, NONE));
                 }
                 last[i as usize] = t as u32;
             }
@@ -474,9 +481,30 @@ fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut
     }
 }
 
-/// Flies `policy` from the incumbent's log (or afresh without one). With `gaps` (the
-/// incumbent's overdue gaps) the cut falls inside one of them, where a re-route can still
-/// bring a UAV to the overdue node in time.
+/// The visits of the task node of least entropy, each as the period before it and the UAV
+/// that made it: re-routing that UAV there changes one of the node's periods, the one
+/// thing that can raise the minimum entropy (J2).
+fn weakest_visits(problem: &Problem, paths: &[u32], entropies: &[f64], out: &mut Vec<Focus>) {
+    let inst = &problem.instance;
+    let k = inst.horizon;
+    out.clear();
+    let Some(i) = (0..entropies.len()).min_by(|&a, &b| entropies[a].total_cmp(&entropies[b]))
+    else {
+        return;
+    };
+    let window = (inst.periods[i] / inst.step_seconds).ceil().max(1.0) as u32;
+    for (m, path) in paths.chunks(k).enumerate() {
+        for (t, &v) in path.iter().enumerate().skip(1) {
+            if v == i as u32 {
+                let t = t as u32;
+                out.push((t.saturating_sub(window), t, m as u32));
+            }
+        }
+    }
+}
+
+/// Flies `policy` from the incumbent's log (or afresh without one). Half the time, with a
+/// `focus`, the cut and the re-routed UAV come from one of its windows.
 #[allow(clippy::too_many_arguments)]
 fn candidate<P: Policy + ?Sized>(
     builder: &mut Builder,
@@ -485,21 +513,27 @@ fn candidate<P: Policy + ?Sized>(
     exclusion: bool,
     rng: &mut Rng,
     incumbent: Option<&[Logged]>,
-    gaps: &[(u32, u32)],
+    focus: &[Focus],
     uavs: usize,
 ) -> Costs {
     let k = problem.instance.horizon;
     match incumbent {
         Some(log) => {
-            let cut = if gaps.is_empty() || rng.random::<f64>() < 0.5 {
-                rng.random_range(0..k.max(1) as u32)
-            } else {
-                let (from, to) = gaps[rng.random_range(0..gaps.len())];
-                rng.random_range(from..to)
-            };
             // Mostly one UAV re-routed from the cut, the others kept; now and then the
             // whole fleet's suffix.
-            let reroute = (rng.random::<f64>() < 0.8).then(|| rng.random_range(0..uavs));
+            let (cut, uav) = if focus.is_empty() || rng.random::<f64>() < 0.5 {
+                (rng.random_range(0..k.max(1) as u32), NONE)
+            } else {
+                let (from, to, uav) = focus[rng.random_range(0..focus.len())];
+                (rng.random_range(from..to.max(from + 1)), uav)
+            };
+            let reroute = (rng.random::<f64>() < 0.8).then(|| {
+                if uav == NONE {
+                    rng.random_range(0..uavs)
+                } else {
+                    uav as usize
+                }
+            });
             builder.build_replay(problem, policy, exclusion, rng, log, cut, reroute)
         }
         None => builder.build(problem, policy, exclusion, rng),
@@ -580,6 +614,7 @@ impl Planner for OmacoLs {
                 costs,
                 stats: scratch.stats(),
                 soft: soft_min(scratch.entropies()),
+                entropies: scratch.entropies().to_vec(),
             })
         };
         // 1. Seeds: the cheap planners, then a short colony run (a tenth of the effort).
@@ -620,7 +655,7 @@ impl Planner for OmacoLs {
             .saturating_sub(history.constructions)
             .max(self.batch);
         let rounds = remaining.div_ceil(self.batch);
-        let fresh_rounds = (rounds / 10).max(1);
+        let fresh_rounds = (rounds / 5).max(1); // a fifth: more starts, 10 seeds × 18 sites said so
         let mut slots: Vec<Slot<'_>> = (0..self.batch)
             .map(|_| Slot {
                 builder: Builder::new(problem),
@@ -640,11 +675,16 @@ impl Planner for OmacoLs {
                     !fresh && p.stats.clean() && best.as_ref().is_some_and(|b| b.costs.j1 > 0.0)
                 })
                 .map(|p| &p.log[..]);
-            // The best plan's overdue gaps, where re-routes aim half the time: mending the
-            // small overdue of a plan with high entropy is how a punctual one is found.
+            // Where re-routes of the best plan aim half the time: its overdue gaps (mending
+            // the small overdue of a plan with high entropy is how a punctual one is
+            // found), or once it meets every period, the visits of its weakest node.
             gaps.clear();
-            if let Some(b) = best.as_ref().filter(|b| !fresh && b.costs.j1 > 0.0) {
-                overdue_gaps(problem, &b.paths, &mut last_scratch, &mut gaps);
+            if let Some(b) = best.as_ref().filter(|_| !fresh) {
+                if b.costs.j1 > 0.0 {
+                    overdue_gaps(problem, &b.paths, &mut last_scratch, &mut gaps);
+                } else {
+                    weakest_visits(problem, &b.paths, &b.entropies, &mut gaps);
+                }
             }
             slots.par_iter_mut().enumerate().for_each(|(z, s)| {
                 let (incumbent, gaps) = match second {
@@ -717,6 +757,7 @@ impl Planner for OmacoLs {
                     costs: s.costs,
                     stats: s.builder.stats(),
                     soft,
+                    entropies: s.builder.entropies().to_vec(),
                 }
             };
             if let Some(p) = pick_punctual {
@@ -782,7 +823,7 @@ mod tests {
                         let gap = (t - prev) as f64 * inst.step_seconds;
                         let period = inst.periods[i as usize];
                         if gap > period {
-                            expected.push((prev as u32, t as u32));
+                            expected.push((prev as u32, t as u32, NONE));
                             j1 = j1.max((gap - period) / period);
                         }
                         prev = t;
