@@ -79,6 +79,36 @@ impl Rollout for Cyclic {
     }
 }
 
+/// Rocking walks, seeds of `omaco-ls`: the fleet spread on `cyclic`'s walk, each UAV
+/// flying it forwards for `forward` steps and back along it for `back` steps, cycle after
+/// cycle (by the step at which it decides, so the fleet turns nearly together and keeps
+/// its spacing). A walk flown round and round is periodic (zero entropy); turning back
+/// gives every node periods of many lengths while the spacing keeps them near S / M.
+/// `each` sees the builder after every construction, one per `(forward, back)` pair.
+pub(crate) fn rocking(
+    problem: &Problem,
+    cycles: &[(u64, u64)],
+    rng: &mut crate::Rng,
+    builder: &mut crate::rules::Builder,
+    mut each: impl FnMut(&crate::rules::Builder, omaco_model::Costs),
+) {
+    if !problem.graph.arcs(0).is_empty() {
+        let tour = Tour::new(problem);
+        if tour.walk.is_empty() {
+            return;
+        }
+        let gap = tour.gap.max(1.0);
+        for &(f, b) in cycles {
+            let mut follow = Follow::new(&tour);
+            // Cycles are given in units of S / M / 64 steps.
+            let unit = |x: u64| ((x as f64 * gap / 64.0).round() as u64).max(1);
+            follow.rock = Some((unit(f), unit(b)));
+            let costs = builder.build(problem, &mut follow, false, rng);
+            each(builder, costs);
+        }
+    }
+}
+
 /// Where a search starts: standing on a node with no previous one (k = 1), or having
 /// just flown an arc.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -706,6 +736,8 @@ struct Follow<'a> {
     uavs: Vec<Uav>,
     timed: Timed,
     ways: Vec<(u64, usize)>,
+    /// Rocking (see [`rocking`]): `(forward, back)` steps of one cycle.
+    rock: Option<(u64, u64)>,
 }
 
 impl<'a> Follow<'a> {
@@ -715,15 +747,25 @@ impl<'a> Follow<'a> {
             uavs: Vec::new(),
             timed: Timed::default(),
             ways: Vec::new(),
+            rock: None,
         }
     }
 
-    fn desired(&self, m: usize) -> Option<u32> {
+    /// Whether a UAV deciding at 0-based step `step` flies the walk backwards.
+    fn backward(&self, step: u32) -> bool {
+        self.rock.is_some_and(|(f, b)| step as u64 % (f + b) >= f)
+    }
+
+    fn desired(&self, m: usize, step: u32) -> Option<u32> {
         let u = &self.uavs[m];
-        if u.lost || self.tour.walk.is_empty() {
+        let len = self.tour.walk.len();
+        if u.lost || len == 0 {
             None
         } else if u.at < u.entry.route.len() {
             Some(u.entry.route[u.at])
+        } else if self.backward(step) {
+            // Back along the arc that led to this position, reversed.
+            Some(self.tour.arcs.rev[self.tour.walk[(u.pos + len - 1) % len] as usize])
         } else {
             Some(self.tour.walk[u.pos])
         }
@@ -751,7 +793,7 @@ impl Policy for Follow<'_> {
     }
 
     fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64 {
-        match self.desired(d.uav) {
+        match self.desired(d.uav, d.step) {
             Some(w) if w as usize == arc_index => 1.0,
             Some(w) => {
                 let goal = self.tour.arcs.to(w) as usize;
@@ -764,11 +806,14 @@ impl Policy for Follow<'_> {
 
     fn chosen(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) {
         let m = d.uav;
-        if self.desired(m) == Some(arc_index as u32) {
+        if self.desired(m, d.step) == Some(arc_index as u32) {
             let len = self.tour.walk.len();
+            let back = self.backward(d.step);
             let u = &mut self.uavs[m];
             if u.at < u.entry.route.len() {
                 u.at += 1;
+            } else if back {
+                u.pos = (u.pos + len - 1) % len;
             } else {
                 u.pos = (u.pos + 1) % len;
             }
@@ -779,6 +824,11 @@ impl Policy for Follow<'_> {
                 d.step as u64 + arc.segments as u64,
             );
         }
+    }
+
+    fn taboo(&self) -> bool {
+        // Rocking turns back at the node it stands on.
+        self.rock.is_none()
     }
 
     fn reset(&mut self, uavs: usize) {
@@ -877,6 +927,57 @@ mod tests {
         assert!(t.entries.iter().all(|e| e.route.is_empty()));
         let diff = t.circular(t.phase[0], t.phase[1]);
         assert!((diff - t.period as f64 / 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rocking_walks_turn_back_keep_every_period_and_are_not_periodic() {
+        let xy: Vec<(f64, f64)> = (0..6)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 6.0;
+                (300.0 * a.cos(), 300.0 * a.sin())
+            })
+            .collect();
+        let edges: Vec<(usize, usize)> = (0..6).map(|i| (i, (i + 1) % 6)).collect();
+        let p = problem(&edges, &xy, vec![0, 3]);
+        let mut b = crate::rules::Builder::new(&p);
+        let mut rng = crate::rng::stream(1, 0, 0);
+        // Round and round: every period but the first is the same.
+        let tour = Tour::new(&p);
+        let plain = b.build(&p, &mut Follow::new(&tour), false, &mut rng);
+        assert!(plain.min_entropy <= 2f64.ln() + 1e-12, "{plain:?}");
+        let mut seen = Vec::new();
+        rocking(
+            &p,
+            &[(32, 8), (40, 8), (64, 16)],
+            &mut rng,
+            &mut b,
+            |b, costs| {
+                let plan = omaco_model::Plan::new(
+                    b.flat_paths()
+                        .chunks(p.instance.horizon)
+                        .map(<[u32]>::to_vec)
+                        .collect(),
+                );
+                assert!(omaco_model::check(&p.instance, &plan).is_feasible());
+                let turns = plan
+                    .paths
+                    .iter()
+                    .map(|q| {
+                        let t: Vec<u32> =
+                            q.iter().copied().filter(|&v| p.graph.is_task(v)).collect();
+                        t.windows(3).filter(|w| w[0] == w[2]).count()
+                    })
+                    .sum::<usize>();
+                seen.push((costs, turns));
+            },
+        );
+        assert_eq!(seen.len(), 3);
+        assert!(seen.iter().all(|(_, turns)| *turns > 0));
+        assert!(
+            seen.iter()
+                .any(|(c, _)| c.j1 == 0.0 && c.min_entropy > plain.min_entropy + 0.1),
+            "{seen:?}"
+        );
     }
 
     #[test]

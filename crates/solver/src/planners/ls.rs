@@ -93,6 +93,10 @@ const SEED_PLANNERS: &[&str] = &[
     "greedy-overdue",
 ];
 
+/// The rocking walks among the seeds: (forward, back) steps of a cycle, in 64ths of the
+/// walk's steps per UAV (`cyclic::rocking`).
+const ROCKING: &[(u64, u64)] = &[(20, 4), (32, 4), (40, 8), (64, 8), (80, 16), (128, 16)];
+
 /// For every task node, its nearest task nodes (itself excluded) by shortest path in
 /// steps, with the local index of the first arc of one such path.
 #[derive(Debug, Clone)]
@@ -627,6 +631,25 @@ impl Planner for OmacoLs {
                 }
             }
         }
+        // Rocking walks: the fleet on cyclic's walk, turning back along it now and then
+        // (periodic walks have zero entropy; rocking ones keep the spacing).
+        let mut rng = rng::stream(seed, 0, 1);
+        let mut rocker = Builder::new(problem);
+        super::cyclic::rocking(problem, ROCKING, &mut rng, &mut rocker, |b, costs| {
+            history.constructions += 1;
+            offer(
+                &mut best,
+                &mut most_punctual,
+                Found {
+                    log: b.log().to_vec(),
+                    paths: b.flat_paths().to_vec(),
+                    costs,
+                    stats: b.stats(),
+                    soft: soft_min(b.entropies()),
+                    entropies: b.entropies().to_vec(),
+                },
+            );
+        });
         let colony_effort = (self.effort * 3 / 10).max(1);
         let ants = 15.min(colony_effort);
         let params = ColonyParams {
