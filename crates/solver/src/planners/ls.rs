@@ -632,11 +632,16 @@ impl Planner for OmacoLs {
             }
         }
         // Rocking walks: the fleet on cyclic's walk, turning back along it now and then
-        // (periodic walks have zero entropy; rocking ones keep the spacing).
+        // (walks flown round and round are periodic; rocking ones keep the spacing).
         let mut rng = rng::stream(seed, 0, 1);
         let mut rocker = Builder::new(problem);
         super::cyclic::rocking(problem, ROCKING, &mut rng, &mut rocker, |b, costs| {
             history.constructions += 1;
+            // Only a rocking walk that meets every period enters: one that does not is a
+            // poor basin for the search (the walk itself is too slow for the periods).
+            if costs.j1 > 0.0 {
+                return;
+            }
             offer(
                 &mut best,
                 &mut most_punctual,
