@@ -421,6 +421,7 @@ mod tests {
             weight: 0.6,
             reading: None,
             history: None,
+            operations: None,
             nodes: vec![
                 node(0, NodeKind::Task, 0.0),
                 node(1, NodeKind::Task, 80.0),
@@ -434,6 +435,8 @@ mod tests {
                     id: m + 1,
                     start: path.first().copied().unwrap_or(0),
                     path,
+                    first_step: None,
+                    last_step: None,
                 })
                 .collect(),
             metrics: Metrics {

@@ -133,31 +133,64 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         );
     }
     for (m, p) in plan.paths.iter().enumerate() {
-        if p.len() != k {
+        // A UAV that joins or leaves flies its span only (`state.rs`).
+        let (first, len) = instance.span(m);
+        if p.len() != len {
+            let what = if len == k {
+                format!("the horizon is {k} steps")
+            } else {
+                format!("it flies steps {}..={}", first + 1, first + len)
+            };
             push(
                 Constraint::OnePosition,
                 None,
                 Some(m + 1),
-                format!("path has {} positions; the horizon is {k} steps", p.len()),
+                format!("path has {} positions; {what}", p.len()),
             );
         }
         // Steps 1..=K only, as the literal form: a longer path is reported once above,
         // and what it holds after step K is no position of the plan.
-        for (k0, &v) in p.iter().enumerate().take(k) {
+        for (k0, &v) in p.iter().enumerate().take(len) {
             if v as usize >= n {
                 push(
                     Constraint::OnePosition,
-                    Some(k0 + 1),
+                    Some(first + k0 + 1),
                     Some(m + 1),
                     format!("node {v} does not exist ({n} nodes)"),
                 );
             }
         }
-        if let Some(&s) = instance.starts.get(m) {
-            if !instance.is_task(s) {
+        // With a state, a UAV may stand on a virtual node at step 1: it came from
+        // `previous` and must fly on, away from it.
+        let previous = if first == 0 {
+            instance.state.as_ref().and_then(|st| st.previous(m))
+        } else {
+            None
+        };
+        if let Some(q) = previous
+            && let Some(&s) = instance.starts.get(m)
+        {
+            if q as usize >= n || s as usize >= n || !instance.adjacency.contains(q, s) {
                 push(
                     Constraint::Start,
                     Some(1),
+                    Some(m + 1),
+                    format!("state: node {q} before step 1 is not adjacent to start {s}"),
+                );
+            } else if !instance.is_task(s) && p.get(1) == Some(&q) && len > 1 {
+                push(
+                    Constraint::Motion,
+                    Some(2),
+                    Some(m + 1),
+                    format!("turns back on virtual node {s} towards node {q}"),
+                );
+            }
+        }
+        if let Some(&s) = instance.starts.get(m) {
+            if !instance.is_task(s) && previous.is_none() {
+                push(
+                    Constraint::Start,
+                    Some(first + 1),
                     Some(m + 1),
                     format!("start {s} is not a task node"),
                 );
@@ -165,7 +198,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             match p.first() {
                 Some(&v) if v != s => push(
                     Constraint::Start,
-                    Some(1),
+                    Some(first + 1),
                     Some(m + 1),
                     format!("starts at node {v}, not at its start {s}"),
                 ),
@@ -173,7 +206,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             }
         }
         let valid = |v: u32| (v as usize) < n;
-        for k0 in 1..p.len().min(k) {
+        for k0 in 1..p.len().min(len) {
             let (a, b) = (p[k0 - 1], p[k0]);
             if !valid(a) || !valid(b) {
                 continue;
@@ -181,21 +214,21 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             if a == b {
                 push(
                     Constraint::Motion,
-                    Some(k0 + 1),
+                    Some(first + k0 + 1),
                     Some(m + 1),
                     format!("stays at node {a}"),
                 );
             } else if !instance.adjacency.contains(a, b) {
                 push(
                     Constraint::Motion,
-                    Some(k0 + 1),
+                    Some(first + k0 + 1),
                     Some(m + 1),
                     format!("jumps from node {a} to node {b}, which are not adjacent"),
                 );
             } else if k0 >= 2 && !instance.is_task(a) && p[k0 - 2] == b {
                 push(
                     Constraint::Motion,
-                    Some(k0 + 1),
+                    Some(first + k0 + 1),
                     Some(m + 1),
                     format!("turns back on virtual node {a} towards node {b}"),
                 );
@@ -205,7 +238,8 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
 
     // (2) and swaps, step by step over the horizon (a short path counts as far as it
     // goes), with stamp arrays and per-node lists instead of pairwise comparisons.
-    let at = |p: &Vec<u32>, k0: usize| p.get(k0).copied().filter(|&v| (v as usize) < n);
+    let at =
+        |m: usize, p: &Vec<u32>, k0: usize| instance.at(p, m, k0).filter(|&v| (v as usize) < n);
     let mut stamp = vec![u32::MAX; n];
     let mut who = vec![0usize; n];
     let mut dep_stamp = vec![u32::MAX; n];
@@ -214,13 +248,15 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
     let mut covered = vec![false; instance.task_count];
     for k0 in 0..k {
         for (m, p) in plan.paths.iter().enumerate() {
-            let Some(v) = at(p, k0) else { continue };
+            let Some(v) = at(m, p, k0) else { continue };
             if instance.is_task(v) {
                 covered[v as usize] = true;
             }
             if stamp[v as usize] == k0 as u32 {
                 let other = who[v as usize];
+                // A continued plan's step 1 is flown positions: no common base there.
                 let shared_base = k0 == 0
+                    && instance.state.is_none()
                     && instance.starts.get(m) == Some(&v)
                     && instance.starts.get(other) == Some(&v);
                 if !shared_base {
@@ -241,12 +277,12 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         }
         // Every UAV leaving a node at this step, listed at that node (several may leave
         // one node at once, as from a shared base).
-        let mv = |p: &Vec<u32>| match (at(p, k0), at(p, k0 + 1)) {
+        let mv = |m: usize, p: &Vec<u32>| match (at(m, p, k0), at(m, p, k0 + 1)) {
             (Some(a), Some(b)) if a != b => Some((a, b)),
             _ => None,
         };
         for (m, p) in plan.paths.iter().enumerate() {
-            let Some((a, _)) = mv(p) else { continue };
+            let Some((a, _)) = mv(m, p) else { continue };
             if dep_stamp[a as usize] != k0 as u32 {
                 dep_stamp[a as usize] = k0 as u32;
                 dep_head[a as usize] = usize::MAX;
@@ -255,13 +291,13 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             dep_head[a as usize] = m;
         }
         for (m, p) in plan.paths.iter().enumerate() {
-            let Some((a, b)) = mv(p) else { continue };
+            let Some((a, b)) = mv(m, p) else { continue };
             if a > b || dep_stamp[b as usize] != k0 as u32 {
                 continue;
             }
             let mut o = dep_head[b as usize];
             while o != usize::MAX {
-                if at(&plan.paths[o], k0 + 1) == Some(a) {
+                if at(o, &plan.paths[o], k0 + 1) == Some(a) {
                     swaps.push(Swap {
                         step: k0 + 1,
                         uavs: [m + 1, o + 1],

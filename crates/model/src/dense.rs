@@ -58,11 +58,15 @@ pub fn y_matrices(instance: &Instance, plan: &Plan) -> Vec<Mat<f64>> {
     let n = instance.node_count();
     plan.paths
         .iter()
-        .map(|path| {
+        .enumerate()
+        .map(|(m, path)| {
             let mut y = Mat::<f64>::zeros(k_max, n);
-            for (k0, &v) in path.iter().enumerate().take(k_max) {
-                if (v as usize) < n {
-                    y[(k0, v as usize)] = 1.0;
+            // Row `first + t` holds path[t]: a UAV that joins or leaves has zero rows
+            // outside its span.
+            let (first, len) = instance.span(m);
+            for (t, &v) in path.iter().enumerate().take(len) {
+                if (v as usize) < n && first + t < k_max {
+                    y[(first + t, v as usize)] = 1.0;
                 }
             }
             y
@@ -101,6 +105,12 @@ pub fn evaluate_dense(instance: &Instance, plan: &Plan) -> DenseEvaluation {
     // (7) and (9), term by term over the task nodes.
     let mut f = Mat::<f64>::zeros(k_max, n);
     let mut p = Mat::<f64>::zeros(k_max, n);
+    // f_{1,i} = 0 at a cold start; from a state, (1 - x_{1,i}) times its waiting.
+    if k_max > 0 {
+        for i in 0..n {
+            f[(0, i)] = (1.0 - x[(0, i)]) * (instance.initial_waiting(i) as f64 * c);
+        }
+    }
     for k in 1..k_max {
         for i in 0..n {
             f[(k, i)] = (1.0 - x[(k, i)]) * (f[(k - 1, i)] + c);
@@ -268,7 +278,8 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
     let ones = Col::<f64>::ones(n_all);
     for (m, ym) in y.iter().enumerate() {
         let row_sums = ym * &ones;
-        for k in 0..k_max {
+        let (first, len) = instance.span(m);
+        for k in first..(first + len).min(k_max) {
             if row_sums[k] != 1.0 {
                 push(
                     Constraint::OnePosition,
@@ -278,12 +289,12 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
                 );
             }
         }
-        if plan.paths[m].len() > k_max {
+        if plan.paths[m].len() > len {
             push(
                 Constraint::OnePosition,
                 None,
                 Some(m + 1),
-                format!("{} positions for {k_max} steps", plan.paths[m].len()),
+                format!("{} positions for {len} steps", plan.paths[m].len()),
             );
         }
     }
@@ -295,6 +306,7 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
                 continue;
             }
             let shared_base = k == 0
+                && instance.state.is_none()
                 && y.iter()
                     .enumerate()
                     .filter(|(_, ym)| ym[(0, i)] == 1.0)
@@ -336,14 +348,44 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
             continue;
         };
         let s = s as usize;
-        let at_start = k_max > 0 && s < n_all && ym[(0, s)] == 1.0;
-        if s >= n || !at_start {
+        let (first, _) = instance.span(m);
+        let previous = if first == 0 {
+            instance.state.as_ref().and_then(|st| st.previous(m))
+        } else {
+            None
+        };
+        let at_start = first < k_max && s < n_all && ym[(first, s)] == 1.0;
+        // From a state, S_m may be virtual when the node before step 1 is given.
+        if (s >= n && previous.is_none()) || !at_start {
             push(
                 Constraint::Start,
-                Some(1),
+                Some(first + 1),
                 Some(m + 1),
-                format!("y^{}_(1,{s}) is not 1 or {s} is not a task node", m + 1),
+                format!(
+                    "y^{}_({},{s}) is not 1 or {s} is not a task node",
+                    m + 1,
+                    first + 1
+                ),
             );
+        }
+        if let Some(q) = previous {
+            let q = q as usize;
+            let a = adjacency_matrix(instance);
+            if q >= n_all || s >= n_all || a[(q, s)] != 1.0 {
+                push(
+                    Constraint::Start,
+                    Some(1),
+                    Some(m + 1),
+                    format!("the node {q} before step 1 is not adjacent to S_m = {s}"),
+                );
+            } else if s >= n && k_max > 1 && ym[(1, q)] == 1.0 {
+                push(
+                    Constraint::Motion,
+                    Some(2),
+                    Some(m + 1),
+                    format!("Y^{} turns back on a virtual node at step 1", m + 1),
+                );
+            }
         }
     }
 
@@ -352,7 +394,8 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
     for (m, ym) in y.iter().enumerate() {
         let ya = ym * &a;
         let row_sums = ym * &ones;
-        for k in 1..k_max {
+        let (first, len) = instance.span(m);
+        for k in (first + 1)..(first + len).min(k_max) {
             if row_sums[k - 1] != 1.0 || row_sums[k] != 1.0 {
                 continue;
             }
@@ -363,7 +406,7 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
                     Some(m + 1),
                     format!("rows {} and {} of Y^{} are not adjacent", k, k + 1, m + 1),
                 );
-            } else if k >= 2
+            } else if k >= first + 2
                 && position(ym, k - 1).is_some_and(|v| v >= n)
                 && row_dot(ym, k - 2, ym, k) == 1.0
             {

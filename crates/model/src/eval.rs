@@ -109,6 +109,9 @@ impl Evaluation {
 #[derive(Debug, Clone, Default)]
 pub struct Evaluator {
     last: Vec<u32>,
+    /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first period
+    /// of a node is measured from its last visit before step 1.
+    origin: Vec<u32>,
     visits: Vec<u32>,
     max_period: Vec<u32>,
     /// (node, period in steps) of every period, in step order, for the entropies.
@@ -128,8 +131,19 @@ pub struct Evaluator {
 impl Evaluator {
     pub fn new(instance: &Instance) -> Self {
         let mut e = Evaluator::default();
-        e.reset(instance.task_count);
+        e.reset_for(instance);
         e
+    }
+
+    /// Forgets the previous plan and takes the instance's initial state (a cold start when
+    /// it has none).
+    pub fn reset_for(&mut self, instance: &Instance) {
+        self.reset(instance.task_count);
+        if instance.state.is_some() {
+            for (i, o) in self.origin.iter_mut().enumerate() {
+                *o = instance.initial_waiting(i);
+            }
+        }
     }
 
     /// Forgets the previous plan.
@@ -138,6 +152,8 @@ impl Evaluator {
         self.last.resize(task_count, NEVER);
         self.visits.clear();
         self.visits.resize(task_count, 0);
+        self.origin.clear();
+        self.origin.resize(task_count, 0);
         self.max_period.clear();
         self.max_period.resize(task_count, 0);
         self.keys.clear();
@@ -160,12 +176,35 @@ impl Evaluator {
         if k0 == 0 {
             return None;
         }
-        let period = k0 - if last == NEVER { 0 } else { last };
+        let period = if last == NEVER {
+            k0 + self.origin[i]
+        } else {
+            k0 - last
+        };
         if period > self.max_period[i] {
             self.max_period[i] = period;
         }
         self.keys.push((node, period));
         Some(period)
+    }
+
+    /// Feeds every task-node position of `paths` in step order, each path placed at its
+    /// UAV's span ([`Instance::at`]); what lies outside the horizon or the span is no
+    /// position of the plan.
+    pub fn visit_plan<P: AsRef<[u32]>>(&mut self, instance: &Instance, paths: &[P]) {
+        if instance.spans.is_none() {
+            self.visit_paths(instance.task_count, instance.horizon, paths);
+            return;
+        }
+        for k0 in 0..instance.horizon {
+            for (m, p) in paths.iter().enumerate() {
+                if let Some(v) = instance.at(p.as_ref(), m, k0)
+                    && (v as usize) < instance.task_count
+                {
+                    self.visit(v, k0 as u32);
+                }
+            }
+        }
     }
 
     /// Feeds every task-node position of `paths` in step order, over the first `horizon`
@@ -219,12 +258,10 @@ impl Evaluator {
     }
 
     fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
-        let last = if self.last[i] == NEVER {
-            0
-        } else {
-            self.last[i]
-        };
-        horizon.saturating_sub(1).saturating_sub(last)
+        if self.last[i] == NEVER {
+            return horizon.saturating_sub(1) + self.origin[i];
+        }
+        horizon.saturating_sub(1).saturating_sub(self.last[i])
     }
 
     /// H_i of every node in O(visits + N + K): periods are grouped by node (a counting
@@ -294,7 +331,7 @@ impl Evaluator {
 /// Costs of a plan (allocates its scratch; planners keep an [`Evaluator`] instead).
 pub fn costs(instance: &Instance, plan: &Plan) -> Costs {
     let mut e = Evaluator::new(instance);
-    e.visit_paths(instance.task_count, instance.horizon, &plan.paths);
+    e.visit_plan(instance, &plan.paths);
     e.finish(instance)
 }
 
@@ -305,8 +342,10 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
     let mut e = Evaluator::new(instance);
     let mut periods: Vec<Vec<f64>> = vec![Vec::new(); n];
     for k0 in 0..instance.horizon {
-        for p in &plan.paths {
-            let Some(&v) = p.get(k0) else { continue };
+        for (m, p) in plan.paths.iter().enumerate() {
+            let Some(v) = instance.at(p, m, k0) else {
+                continue;
+            };
             if (v as usize) < n
                 && let Some(steps) = e.visit(v, k0 as u32)
             {

@@ -233,6 +233,8 @@ pub(crate) mod test_util {
             horizon,
             starts,
             cost: CostSettings::default(),
+            state: None,
+            spans: None,
         }
     }
 }

@@ -4,6 +4,8 @@
 use omaco_graph::{Adjacency, Discretised};
 use serde::{Deserialize, Serialize};
 
+use crate::{Span, State};
+
 /// How J1 treats the open interval after a node's last visit (`model.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -68,8 +70,14 @@ pub struct Instance {
     /// K.
     pub horizon: usize,
     /// S_m, one per UAV.
+    /// S_m, one per UAV: its position at its first step (a task node, or with a
+    /// [`State`] the node it is at when the plan takes over).
     pub starts: Vec<u32>,
     pub cost: CostSettings,
+    /// The state at step 1; `None` is the paper's cold start.
+    pub state: Option<State>,
+    /// The steps each UAV flies; `None`: every UAV flies steps 1..=K.
+    pub spans: Option<Vec<Span>>,
 }
 
 impl Instance {
@@ -96,6 +104,8 @@ impl Instance {
             horizon,
             starts,
             cost,
+            state: None,
+            spans: None,
         }
     }
 

@@ -11,6 +11,7 @@
 //!   O(K·M + visits), no per-step waiting-time arrays;
 //! - [`dense`]: the literal, term-by-term evaluation with dense faer matrices, the oracle;
 //! - [`planfile`]: the `omaco-plan/1` JSON file;
+//! - [`State`] / [`Span`]: plans that continue a flown state, UAVs that join or leave;
 //! - [`bounds`]: lower bounds on the fleet size, the period scale and J (`docs/sizing.md`).
 //!
 //! No randomness and no global state here.
@@ -26,7 +27,9 @@ mod instance;
 mod plan;
 pub mod planfile;
 pub mod privacy;
+mod rebuild;
 pub mod scenario;
+mod state;
 
 pub use check::{Constraint, Report, Swap, Violation, check};
 pub use error::Error;
@@ -36,3 +39,4 @@ pub use instance::{CostSettings, Instance, Reading};
 pub use plan::Plan;
 pub use planfile::{PlanFile, PlannerInfo, RunHistory};
 pub use scenario::{Pheromone, Problem, Scenario, SolverTable};
+pub use state::{Flown, Span, State, state_at};

@@ -76,6 +76,48 @@ pub struct UavEntry {
     pub id: usize,
     pub start: u32,
     pub path: Vec<u32>,
+    /// The first step this UAV flies, when it joins after step 1 (`operations/1`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_step: Option<usize>,
+    /// The last step this UAV flies, when it leaves before step K (`operations/1`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_step: Option<usize>,
+}
+
+/// The version of the operations addition to `omaco-plan/1` this program writes and reads
+/// (`docs/plan-file.md`).
+pub const OPERATIONS_VERSION: u32 = 1;
+
+/// The operations addition (`"operations"`, absent from plans that start cold and were
+/// never replanned): the state a plan starts from and the plan it was derived from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Operations {
+    pub version: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub state: Option<crate::State>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<Parent>,
+}
+
+/// The plan a replanned or continued plan was derived from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parent {
+    /// `fnv1a64:` and the hex FNV-1a hash of the parent file's bytes.
+    pub hash: String,
+    /// Steps 1..=`kept` are the parent's, exactly.
+    pub kept: usize,
+    /// The events applied, as given on the command line.
+    pub events: Vec<String>,
+}
+
+/// The hash recorded in [`Parent::hash`].
+pub fn file_hash(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("fnv1a64:{h:016x}")
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -178,6 +220,8 @@ pub struct PlanFile {
     pub metrics: Metrics,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub history: Option<RunHistory>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operations: Option<Operations>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -272,10 +316,27 @@ impl PlanFile {
                         .copied()
                         .unwrap_or_else(|| p.first().copied().unwrap_or(0)),
                     path: p.clone(),
+                    first_step: instance
+                        .spans
+                        .as_ref()
+                        .and_then(|s| s.get(m))
+                        .map(|s| s.first)
+                        .filter(|&f| f != 1),
+                    last_step: instance
+                        .spans
+                        .as_ref()
+                        .and_then(|s| s.get(m))
+                        .map(|s| s.last)
+                        .filter(|&l| l != instance.horizon),
                 })
                 .collect(),
             metrics,
             history: None,
+            operations: instance.state.as_ref().map(|st| Operations {
+                version: OPERATIONS_VERSION,
+                state: Some(st.clone()),
+                parent: None,
+            }),
         }
     }
 
@@ -435,6 +496,56 @@ impl PlanFile {
             }
             starts.push(u.start);
         }
+        let spans = self.spans(path)?;
+        let state = match &self.operations {
+            None => None,
+            Some(ops) => {
+                if ops.version != OPERATIONS_VERSION {
+                    return Err(bad(
+                        "operations.version",
+                        format!(
+                            "{} is not supported; this program reads version {OPERATIONS_VERSION}",
+                            ops.version
+                        ),
+                    ));
+                }
+                if let Some(st) = &ops.state {
+                    if st.waiting_steps.len() != task_count {
+                        return Err(bad(
+                            "operations.state.waiting_steps",
+                            format!(
+                                "{} entries for {task_count} task nodes",
+                                st.waiting_steps.len()
+                            ),
+                        ));
+                    }
+                    if st.previous.len() != self.uavs.len() {
+                        return Err(bad(
+                            "operations.state.previous",
+                            format!("{} entries for {} UAVs", st.previous.len(), self.uavs.len()),
+                        ));
+                    }
+                    if let Some(&w) = st
+                        .waiting_steps
+                        .iter()
+                        .flatten()
+                        .find(|&&w| w as usize > max)
+                    {
+                        return Err(bad(
+                            "operations.state.waiting_steps",
+                            format!("{w} steps is more than {max}"),
+                        ));
+                    }
+                    if let Some(q) = st.previous.iter().flatten().find(|&&q| q as usize >= n) {
+                        return Err(bad(
+                            "operations.state.previous",
+                            format!("node {q} does not exist"),
+                        ));
+                    }
+                }
+                ops.state.clone()
+            }
+        };
         Ok(Instance {
             name: self.scenario.clone(),
             task_count,
@@ -449,7 +560,37 @@ impl PlanFile {
                 weight: self.weight,
                 reading: self.reading.unwrap_or_default(),
             },
+            state,
+            spans,
         })
+    }
+
+    /// The spans of UAVs that join or leave (`None` when every UAV flies 1..=K).
+    fn spans(&self, path: &str) -> Result<Option<Vec<crate::Span>>, PlanFileError> {
+        if self
+            .uavs
+            .iter()
+            .all(|u| u.first_step.is_none() && u.last_step.is_none())
+        {
+            return Ok(None);
+        }
+        let mut spans = Vec::with_capacity(self.uavs.len());
+        for (m, u) in self.uavs.iter().enumerate() {
+            let first = u.first_step.unwrap_or(1);
+            let last = u.last_step.unwrap_or(self.horizon);
+            if first == 0 || first > last || last > self.horizon {
+                return Err(PlanFileError::Invalid {
+                    path: path.to_string(),
+                    key: format!("uavs[{m}].first_step"),
+                    message: format!(
+                        "steps {first}..={last} do not lie in 1..={} in order",
+                        self.horizon
+                    ),
+                });
+            }
+            spans.push(crate::Span { first, last });
+        }
+        Ok(Some(spans))
     }
 
     /// Where the file's claimed metrics differ from those recomputed on `instance`
@@ -992,6 +1133,8 @@ mod tests {
             horizon: 5,
             starts: vec![0],
             cost: CostSettings::default(),
+            state: None,
+            spans: None,
         };
         let plan = Plan::new(vec![vec![0, 2, 1, 2, 0]]);
         let info = PlannerInfo {

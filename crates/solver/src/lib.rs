@@ -17,6 +17,7 @@
 pub mod budget;
 pub mod colony;
 pub mod planners;
+pub mod replan;
 pub mod rng;
 pub mod rules;
 pub mod sizing;
@@ -149,8 +150,15 @@ pub(crate) fn check_problem(problem: &Problem) -> Result<(), Error> {
     if inst.horizon == 0 {
         return Err(Error::Problem("a horizon of 0 steps".into()));
     }
-    if let Some(s) = inst.starts.iter().find(|&&s| !inst.is_task(s)) {
-        return Err(Error::Problem(format!("start {s} is not a task node")));
+    // From a state, a UAV may stand on a virtual node when the node before it is known.
+    let previous = |m: usize| inst.state.as_ref().and_then(|st| st.previous(m));
+    if let Some((m, s)) =
+        (inst.starts.iter().enumerate()).find(|&(m, &s)| !inst.is_task(s) && previous(m).is_none())
+    {
+        return Err(Error::Problem(format!(
+            "start {s} of UAV {} is not a task node",
+            m + 1
+        )));
     }
     Ok(())
 }

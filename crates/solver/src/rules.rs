@@ -486,7 +486,7 @@ impl Builder {
         self.cursor.fill(0);
         self.following.fill(!self.replay.is_empty());
         let k = self.horizon;
-        self.evaluator.reset(inst.task_count);
+        self.evaluator.reset_for(inst);
         self.edge_head.fill(NONE);
         self.node_head.fill(NONE);
         self.res_head.fill(NONE);
@@ -507,6 +507,9 @@ impl Builder {
             if k > 0 {
                 self.paths[m * k] = s;
             }
+        }
+        if inst.state.is_some() {
+            self.start_from_state(problem);
         }
         // Event-driven: only steps at which some UAV arrives at a task node matter.
         loop {
@@ -609,7 +612,9 @@ impl Builder {
                 let meets_in_time = if from[ou] != i {
                     // Opposite directions meet at step (s + k0 + d') / 2, on a node when the
                     // sum is even, on a segment when it is odd; both count up to step K.
-                    ((a.segments + k0 + depart[ou]) as usize) <= 2 * (horizon - 1)
+                    // (`depart` wraps below 0 for a flight begun before step 1.)
+                    (a.segments.wrapping_add(k0).wrapping_add(depart[ou]) as usize)
+                        <= 2 * (horizon - 1)
                 } else {
                     depart[ou] == k0
                 };
@@ -819,6 +824,61 @@ impl Builder {
         }
         if let Some(slot) = tail.first_mut() {
             *slot = a.to;
+        }
+    }
+}
+
+// Starting from a state (`Instance::state`: continuing or replanning a flown plan). Kept
+// apart from the construction loop: it only sets the builder up before the first step.
+impl Builder {
+    /// Carries each task node's waiting over (its last visit lies before step 1), and sends
+    /// a UAV that stands on a virtual node at step 1 on to the end of its edge: that flight
+    /// is committed, not a decision, and other UAVs see it as any flight.
+    fn start_from_state(&mut self, problem: &Problem) {
+        let inst = &problem.instance;
+        let Some(state) = inst.state.as_ref() else {
+            return;
+        };
+        for (j, last) in self.last_visit.iter_mut().enumerate() {
+            *last = -(inst.initial_waiting(j) as f64);
+        }
+        let k = self.horizon;
+        for m in 0..self.uavs {
+            let s = inst.starts[m];
+            let q = state.previous(m);
+            if inst.is_task(s) {
+                if let Some(q) = q.filter(|&q| inst.is_task(q)) {
+                    self.prev[m] = q;
+                }
+                continue;
+            }
+            // `check_problem` refuses a virtual start without the node before it.
+            let (Some(q), Some(e_idx)) = (q, problem.graph.edge_of_virtual(s)) else {
+                continue;
+            };
+            let e = problem.graph.edge(e_idx);
+            let off_a = s - e.first_virtual + 1;
+            let (from, done) = if e.node_at(e.a, off_a - 1) == q {
+                (e.a, off_a)
+            } else {
+                (e.b, e.segments - off_a)
+            };
+            let to = e.other(from);
+            let left = e.segments - done;
+            let row = &mut self.paths[m * k..(m + 1) * k];
+            for t in 1..=(left as usize).min(k.saturating_sub(1)) {
+                row[t] = e.node_at(from, done + t as u32);
+            }
+            self.prev[m] = from;
+            self.from[m] = from;
+            self.target[m] = to;
+            self.edge[m] = e_idx;
+            self.depart[m] = 0u32.wrapping_sub(done);
+            self.arrive[m] = left;
+            self.edge_next[m] = self.edge_head[e_idx as usize];
+            self.edge_head[e_idx as usize] = m as u32;
+            self.node_next[m] = self.node_head[to as usize];
+            self.node_head[to as usize] = m as u32;
         }
     }
 }

@@ -352,7 +352,11 @@ impl<'a> Tour<'a> {
                 }
             }
         }
-        let order = two_opt(&d, n, nearest_neighbour(&d, n, problem.instance.starts[0]));
+        let order = two_opt(
+            &d,
+            n,
+            nearest_neighbour(&d, n, crate::replan::heading(problem, 0)),
+        );
         let mut search = Search::default();
         let mut walk: Vec<u32> = Vec::new();
         let mut route = Vec::new();
@@ -415,7 +419,11 @@ impl<'a> Tour<'a> {
             phase: Vec::new(),
             gap: total.max(1) as f64 / problem.instance.uav_count() as f64,
         };
-        tour.place(&problem.instance.starts);
+        // From a state, a UAV mid-edge is placed where that edge ends.
+        let starts: Vec<u32> = (0..problem.instance.uav_count())
+            .map(|m| crate::replan::heading(problem, m))
+            .collect();
+        tour.place(&starts);
         tour
     }
 

@@ -361,7 +361,13 @@ pub fn log_of_plan(problem: &Problem, plan: &Plan) -> Option<Vec<Logged>> {
         if path.len() != k {
             return None;
         }
+        // From a state, a UAV may begin mid-edge: that flight is committed, not decided.
         let mut step = 0;
+        if problem.instance.state.is_some() {
+            while step < k && !g.is_task(path[step]) {
+                step += 1;
+            }
+        }
         while step + 1 < k {
             let i = path[step];
             if !g.is_task(i) {
