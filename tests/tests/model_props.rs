@@ -510,3 +510,76 @@ fn long_paths_are_judged_up_to_step_k() {
         "{d:?}"
     );
 }
+
+/// The rest of a walk from 1-based step `s` on, as a plan that starts from the state at
+/// `s`, and the instance it is on.
+fn rest_of(inst: &Instance, plan: &Plan, s: usize) -> (Instance, Plan) {
+    let flown = omaco_model::state_at(inst, plan, s).unwrap();
+    let mut rest = inst.clone();
+    rest.horizon = inst.horizon - s + 1;
+    rest.starts = flown.positions.iter().map(|p| p.unwrap()).collect();
+    rest.state = Some(flown.state);
+    let paths = plan.paths.iter().map(|p| p[s - 1..].to_vec()).collect();
+    (rest, Plan::new(paths))
+}
+
+proptest! {
+    #![proptest_config(omaco_tests::config(128))]
+
+    /// From a flown state, the fast evaluator and the dense oracle still agree, the checker
+    /// and the matrix form find the same constraints, and the periods of the rest are the
+    /// last periods of the whole walk: the waiting is carried over the seam exactly.
+    #[test]
+    fn a_state_carries_the_walk_over_the_seam((sc, plan) in scenario_and_walk(), pick in any::<u64>()) {
+        let inst = &sc.instance;
+        prop_assume!(inst.horizon >= 3);
+        let s = 2 + (pick as usize) % (inst.horizon - 2);
+        let (rest, rplan) = rest_of(inst, &plan, s);
+        assert_agree(&rest, &rplan)?;
+        let r = check(&rest, &rplan);
+        let d = dense_violations(&rest, &rplan);
+        for c in [Constraint::Motion, Constraint::Start, Constraint::Coverage] {
+            prop_assert_eq!(keys(&r.violations, c), keys(&d, c), "({}) {:?} vs {:?}", c, r.violations, d);
+        }
+        // A walk is a walk from any of its steps, mid-edge starts included.
+        for c in [Constraint::Motion, Constraint::Start, Constraint::OnePosition] {
+            prop_assert_eq!(r.count(c), 0, "{:?}", r.violations);
+        }
+        let whole = evaluate(inst, &plan);
+        let part = evaluate(&rest, &rplan);
+        for i in 0..inst.task_count {
+            let all = &whole.per_node[i].periods;
+            let after = &part.per_node[i].periods;
+            prop_assert!(after.len() <= all.len());
+            for (a, b) in all[all.len() - after.len()..].iter().zip(after) {
+                prop_assert!(close(*a, *b), "node {}: {} vs {}", i, a, b);
+            }
+            prop_assert!(close(whole.per_node[i].tail, part.per_node[i].tail));
+        }
+    }
+
+    /// A UAV cut short (a span ending before K) is read as flying its span only: the
+    /// checker finds no (4) violation, the dense oracle agrees, and its visits after the
+    /// cut count for nothing.
+    #[test]
+    fn spans_cut_a_path_short_consistently((sc, mut plan) in scenario_and_walk(), pick in any::<u64>()) {
+        let mut inst = sc.instance.clone();
+        prop_assume!(inst.horizon >= 2);
+        let m = (pick as usize) % plan.paths.len();
+        let last = 1 + (pick as usize >> 8) % inst.horizon;
+        plan.paths[m].truncate(last);
+        inst.spans = Some(
+            (0..plan.paths.len())
+                .map(|u| omaco_model::Span { first: 1, last: if u == m { last } else { inst.horizon } })
+                .collect(),
+        );
+        assert_agree(&inst, &plan)?;
+        let r = check(&inst, &plan);
+        prop_assert_eq!(r.count(Constraint::OnePosition), 0, "{:?}", r.violations);
+        let d = dense_violations(&inst, &plan);
+        prop_assert_eq!(
+            d.iter().filter(|v| v.constraint == Constraint::OnePosition).count(),
+            0
+        );
+    }
+}

@@ -12,12 +12,15 @@
 //! - `quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]`:
 //!   every planner on maps, paper scenarios and generated sites, written to
 //!   `docs/quality.md` (`omaco_repro::quality`).
+//! - `operations [--quick]`: the fault-injection suite (replanning), into
+//!   `docs/operations.md`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
 mod bench;
+mod operations;
 mod quality;
 mod reproduce;
 mod sizing;
@@ -36,7 +39,8 @@ fn usage() -> &'static str {
      bench [--quick] [--no-doc]\n  \
      docs\n  \
      sizing [--check] [-- FLAGS]\n  \
-     quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]\n"
+     quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]\n  \
+     operations [--quick]\n"
 }
 
 fn main() -> Result<()> {
@@ -53,6 +57,7 @@ fn main() -> Result<()> {
         "docs" => docs(&root()),
         "sizing" => sizing::run(&root(), &rest),
         "quality" => quality::run(&root(), &rest),
+        "operations" => operations::run(&root(), &rest),
         "-h" | "--help" | "help" => {
             print!("{}", usage());
             Ok(())

@@ -180,6 +180,90 @@ pub enum Command {
     /// How many UAVs a site needs (or how short its periods can be), with the lower bound
     #[command(after_help = SIZE_HELP)]
     Size(SizeArgs),
+    /// Replan a plan file after an event (a lost UAV, a new UAV, a new period) at a step
+    #[command(after_help = REPLAN_HELP)]
+    Replan(ReplanArgs),
+    /// Extend a plan file by more steps from its final state
+    #[command(after_help = CONTINUE_HELP)]
+    Continue(ContinueArgs),
+}
+
+const REPLAN_HELP: &str = "\
+The event happens at step STEP: steps 1..=STEP are kept exactly as flown (a lost UAV's
+last position is at STEP, a new UAV stands on its node at STEP), and every UAV that is
+mid-edge at STEP finishes that edge. The rest of the horizon is planned from the state at
+STEP (each node's waiting carried over) by any planner. The result is one plan file over
+the whole horizon, checked across the seam, with the parent file's hash recorded.
+Guide: docs/operations.md
+
+Exit codes: 0 written and clean; 2 bad input or a bad event; 3 the returned plan breaks a
+constraint (written all the same).
+
+Examples:
+  omaco replan plan.json --at 250 --lose 2 --out replanned.json
+  omaco replan plan.json --at 100 --add-uav 7 --period 3=150 --planner omaco --seed 4";
+
+const CONTINUE_HELP: &str = "\
+Plans K2 more steps from the plan's final state (waiting carried over, UAVs mid-edge
+finish their edge) and writes one plan over all K + K2 steps, the first K the parent's.
+
+Example:
+  omaco continue plan.json --steps 500 --out next.json";
+
+#[derive(Debug, Args)]
+pub struct ReplanArgs {
+    /// Plan file (omaco-plan/1)
+    #[arg(value_name = "PLAN.json")]
+    pub plan: PathBuf,
+    /// The step of the event: steps 1..=STEP are kept
+    #[arg(long, value_name = "STEP", value_parser = positive, allow_hyphen_values = true)]
+    pub at: usize,
+    /// Lose UAV m (1-based id) after STEP (repeatable)
+    #[arg(long, value_name = "UAV", value_parser = positive, allow_hyphen_values = true)]
+    pub lose: Vec<usize>,
+    /// A new UAV on task node NODE (its label) at STEP (repeatable)
+    #[arg(long = "add-uav", value_name = "NODE")]
+    pub add_uav: Vec<String>,
+    /// Task node NODE's expected period becomes SECONDS (repeatable)
+    #[arg(long, value_name = "NODE=SECONDS")]
+    pub period: Vec<String>,
+    #[command(flatten)]
+    pub run: OpsRun,
+}
+
+#[derive(Debug, Args)]
+pub struct ContinueArgs {
+    /// Plan file (omaco-plan/1)
+    #[arg(value_name = "PLAN.json")]
+    pub plan: PathBuf,
+    /// Steps to add, K2
+    #[arg(long, value_name = "K2", value_parser = positive, allow_hyphen_values = true)]
+    pub steps: usize,
+    #[command(flatten)]
+    pub run: OpsRun,
+}
+
+/// How `replan` and `continue` plan the rest.
+#[derive(Debug, Args)]
+pub struct OpsRun {
+    /// Planner [default: omaco-ls]
+    #[arg(short, long, value_name = "NAME")]
+    pub planner: Option<String>,
+    /// Random seed [default: 1]
+    #[arg(short, long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Ants per iteration of a colony planner
+    #[arg(long, value_name = "Z", value_parser = positive, allow_hyphen_values = true)]
+    pub ants: Option<usize>,
+    /// Iterations of a colony planner
+    #[arg(long, value_name = "N", value_parser = positive, allow_hyphen_values = true)]
+    pub iterations: Option<usize>,
+    /// Constructions of a non-colony planner
+    #[arg(long, value_name = "R", value_parser = positive, allow_hyphen_values = true)]
+    pub rollouts: Option<usize>,
+    /// Plan file to write [default: <plan>.replanned.json or <plan>.continued.json]
+    #[arg(short, long, value_name = "PLAN.json")]
+    pub out: Option<PathBuf>,
 }
 
 /// A whole number >= 1.

@@ -27,6 +27,26 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
         file.uavs.len(),
         file.horizon
     );
+    // Plans that continue a flown state or were replanned say so (operations/1).
+    if let Some(ops) = &file.operations {
+        if let Some(st) = &ops.state {
+            let known = st.waiting_steps.iter().flatten().count();
+            let _ = writeln!(
+                s,
+                "start state   waiting carried over for {known} of {} task nodes (checked from step 1)",
+                st.waiting_steps.len()
+            );
+        }
+        if let Some(p) = &ops.parent {
+            let _ = writeln!(
+                s,
+                "parent        {}: steps 1..={} kept; {}",
+                p.hash,
+                p.kept,
+                p.events.join("; ")
+            );
+        }
+    }
     let _ = writeln!(s, "violations    {}", report.violations.len());
     for v in &report.violations {
         let step = v.step.map(|k| k.to_string()).unwrap_or_else(|| "-".into());

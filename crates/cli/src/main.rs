@@ -12,6 +12,7 @@ mod cmd_compare;
 mod cmd_evaluate;
 mod cmd_export;
 mod cmd_import;
+mod cmd_ops;
 mod cmd_plot;
 mod cmd_size;
 mod cmd_solve;
@@ -43,6 +44,8 @@ fn main() -> ExitCode {
         Command::ImportGraph(a) => cmd_import::run(a),
         Command::View(a) => cmd_view::run(a),
         Command::Size(a) => cmd_size::run(a),
+        Command::Replan(a) => cmd_ops::replan(a),
+        Command::Continue(a) => cmd_ops::cont(a),
     };
     match result {
         Ok(code) => code,

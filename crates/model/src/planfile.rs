@@ -85,7 +85,7 @@ pub struct UavEntry {
 }
 
 /// The version of the operations addition to `omaco-plan/1` this program writes and reads
-/// (`docs/plan-file.md`).
+/// (`docs/operations.md`).
 pub const OPERATIONS_VERSION: u32 = 1;
 
 /// The operations addition (`"operations"`, absent from plans that start cold and were

@@ -1,0 +1,248 @@
+//! `omaco replan` and `omaco continue`: a plan file planned on from one of its steps
+//! (`docs/operations.md`). The problem is rebuilt from the plan file alone.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Error, anyhow};
+use omaco_model::planfile::{Operations, Parent, file_hash};
+use omaco_model::{Instance, PlanFile, PlannerInfo, SolverTable};
+use omaco_solver::Silent;
+use omaco_solver::replan::{self, Event, Replanned};
+
+use crate::args::{ContinueArgs, OpsRun, ReplanArgs};
+use crate::common::{self, Effort};
+use crate::errors::{self, PlannerSource};
+
+/// Exit code when the returned plan breaks a constraint.
+const PLAN_BROKEN: u8 = 3;
+
+pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
+    let (file, bytes, problem) = load(&a.plan)?;
+    let inst = &problem.instance;
+    let mut events = Vec::new();
+    let mut said = Vec::new();
+    for &m in &a.lose {
+        events.push(Event::Lose(m - 1));
+        said.push(format!("lose UAV {m}"));
+    }
+    for label in &a.add_uav {
+        let node = task_node(inst, label).map_err(|e| anyhow!("--add-uav {label}: {e}"))?;
+        events.push(Event::AddUav(node as u32));
+        said.push(format!("add a UAV at {label}"));
+    }
+    for p in &a.period {
+        let (label, secs) = p
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--period {p:?}: expected NODE=SECONDS"))?;
+        let node = task_node(inst, label).map_err(|e| anyhow!("--period {p}: {e}"))?;
+        let seconds: f64 = secs
+            .parse()
+            .ok()
+            .filter(|s: &f64| s.is_finite() && *s > 0.0)
+            .ok_or_else(|| anyhow!("--period {p}: {secs:?} is not a number of seconds > 0"))?;
+        events.push(Event::Period { node, seconds });
+        said.push(format!("period of {label} = {seconds} s"));
+    }
+    if events.is_empty() {
+        return Err(anyhow!(
+            "no event: give --lose, --add-uav or --period (to extend a plan, use continue)"
+        ));
+    }
+    if a.at >= inst.horizon {
+        return Err(anyhow!(
+            "--at {}: the event step must lie in 1..={} (the plan has {} steps; to extend it, use continue)",
+            a.at,
+            inst.horizon - 1,
+            inst.horizon
+        ));
+    }
+    let out = out_path(&a.run, &a.plan, "replanned");
+    let k = inst.horizon;
+    let at = a.at;
+    run(
+        &a.run,
+        &a.plan,
+        &file,
+        &bytes,
+        &problem,
+        &out,
+        said,
+        |p, planner, seed| replan::replan(&problem, &file.plan(), at, k, &events, p, seed, planner),
+    )
+}
+
+pub fn cont(a: ContinueArgs) -> Result<ExitCode, Error> {
+    let (file, bytes, problem) = load(&a.plan)?;
+    let max = omaco_model::scenario::file::MAX_STEPS;
+    if problem.instance.horizon + a.steps > max {
+        return Err(anyhow!(
+            "--steps {}: {} steps in all, more than {max}",
+            a.steps,
+            problem.instance.horizon + a.steps
+        ));
+    }
+    let out = out_path(&a.run, &a.plan, "continued");
+    let said = vec![format!("continue by {} steps", a.steps)];
+    let steps = a.steps;
+    run(
+        &a.run,
+        &a.plan,
+        &file,
+        &bytes,
+        &problem,
+        &out,
+        said,
+        |p, planner, seed| replan::continue_plan(&problem, &file.plan(), steps, p, seed, planner),
+    )
+}
+
+type Load = (PlanFile, Vec<u8>, omaco_model::Problem);
+
+fn load(path: &Path) -> Result<Load, Error> {
+    let (file, _) = common::read_plan(path)?;
+    let bytes = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let problem = file
+        .problem(&path.display().to_string())
+        .map_err(errors::plan_file)?;
+    Ok((file, bytes, problem))
+}
+
+fn out_path(run: &OpsRun, plan: &Path, what: &str) -> PathBuf {
+    run.out.clone().unwrap_or_else(|| {
+        let stem = plan
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let stem = stem.strip_suffix(".json").unwrap_or(&stem);
+        let stem = stem.strip_suffix(".plan").unwrap_or(stem);
+        plan.with_file_name(format!("{stem}.{what}.json"))
+    })
+}
+
+/// Task node by its label.
+fn task_node(inst: &Instance, label: &str) -> Result<usize, String> {
+    inst.labels.iter().position(|l| l == label).ok_or_else(|| {
+        let known: Vec<&str> = inst.labels.iter().map(String::as_str).take(20).collect();
+        format!("no task node {label:?} (task nodes: {})", known.join(", "))
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    r: &OpsRun,
+    plan_path: &Path,
+    parent: &PlanFile,
+    bytes: &[u8],
+    problem: &omaco_model::Problem,
+    out: &Path,
+    events: Vec<String>,
+    go: impl Fn(
+        &dyn omaco_solver::Planner,
+        &mut dyn omaco_solver::Observer,
+        u64,
+    ) -> Result<Replanned, replan::ReplanError>,
+) -> Result<ExitCode, Error> {
+    errors::writable_file(out, "--out")?;
+    let name = r
+        .planner
+        .clone()
+        .unwrap_or_else(|| omaco_solver::DEFAULT_PLANNER.to_string());
+    let seed = r.seed.unwrap_or(1);
+    let effort = Effort {
+        ants: r.ants,
+        iterations: r.iterations,
+        rollouts: r.rollouts,
+        pheromone: None,
+    };
+    let planner = common::make_planner(
+        &name,
+        &SolverTable::default(),
+        effort,
+        PlannerSource::Flag("--planner"),
+        &plan_path.display().to_string(),
+    )?;
+    let started = Instant::now();
+    let done = go(planner.as_ref(), &mut Silent, seed).map_err(|e| match e {
+        replan::ReplanError::Planner(e) => errors::solver(e, PlannerSource::Flag("--planner")),
+        other => anyhow!("{}: {other}", plan_path.display()),
+    })?;
+    let elapsed = started.elapsed();
+    let inst = &done.problem.instance;
+    let mut file = PlanFile::new(
+        inst,
+        &done.plan,
+        PlannerInfo {
+            name: planner.name().to_string(),
+            seed,
+            params: planner.params(),
+        },
+        done.outcome.history.forced_in_plan,
+    );
+    file.operations = Some(Operations {
+        version: omaco_model::planfile::OPERATIONS_VERSION,
+        state: inst.state.clone(),
+        parent: Some(Parent {
+            hash: file_hash(bytes),
+            kept: done.kept,
+            events: events.clone(),
+        }),
+    });
+    file.write(out).map_err(|e| match e {
+        omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(out, &source),
+        other => errors::plan_file(other),
+    })?;
+    let report = omaco_model::check(inst, &done.plan);
+    let before = &parent.metrics;
+    let m = &file.metrics;
+    let mut s = String::new();
+    let verdict = if report.violations.is_empty() {
+        "FEASIBLE: the whole plan passes the checker across the seam"
+    } else {
+        "INFEASIBLE: the returned plan breaks a constraint"
+    };
+    let _ = writeln!(s, "{verdict}");
+    let _ = writeln!(
+        s,
+        "parent        {} ({}, K = {}, J1 {}, J {})",
+        plan_path.display(),
+        file_hash(bytes),
+        problem.instance.horizon,
+        common::cost(before.j1),
+        common::cost(before.j.unwrap_or(f64::INFINITY)),
+    );
+    let _ = writeln!(s, "events        {}", events.join("; "));
+    let _ = writeln!(
+        s,
+        "kept          steps 1..={} exactly; planned {} steps from the state at step {}",
+        done.kept,
+        inst.horizon - done.kept,
+        done.kept
+    );
+    let _ = writeln!(
+        s,
+        "planner       {} seed {} ({} UAVs after the event)",
+        planner.name(),
+        seed,
+        done.rest_uavs.len()
+    );
+    let _ = writeln!(
+        s,
+        "whole plan    J1 {}  J2 {}  J {}  (K = {}, {} swaps)",
+        common::cost(m.j1),
+        common::cost(m.j2.unwrap_or(f64::INFINITY)),
+        common::cost(m.j.unwrap_or(f64::INFINITY)),
+        inst.horizon,
+        report.swaps.len()
+    );
+    let _ = writeln!(s, "time          {:.3} s", elapsed.as_secs_f64());
+    let _ = writeln!(s, "wrote         {}", out.display());
+    common::print(&s)?;
+    Ok(if report.violations.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(PLAN_BROKEN)
+    })
+}

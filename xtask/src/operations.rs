@@ -1,0 +1,320 @@
+//! `cargo xtask operations [--quick]`: the fault-injection suite of `docs/operations.md`.
+//! On both paper scenarios and a generated site: lose each UAV at three steps, add a UAV,
+//! tighten a period; replan with omaco-ls, omaco and a reactive planner; report J1 and J
+//! over the whole horizon, the worst wait across the fault, the replanning time, whether
+//! the prefix is unchanged and the seam clean; beside two references: the survivors
+//! keeping their old paths, and a cold start for the post-event fleet.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use omaco_model::{Plan, Problem, Scenario, SolverTable, check, evaluate, state_at};
+use omaco_repro::generate::{Kind, Spec, generate};
+use omaco_solver::replan::{self, Event};
+use omaco_solver::{Silent, by_name};
+
+const BEGIN: &str = "<!-- operations:begin (cargo xtask operations) -->";
+const END: &str = "<!-- operations:end -->";
+
+/// The planners of the table: the default, the paper's, and a reactive one.
+const PLANNERS: &[&str] = &["omaco-ls", "omaco", "greedy-overdue"];
+
+/// A moderate effort, the same for the parent, the replan and the cold start: 10 ants x
+/// 20 iterations for omaco, 200 constructions for omaco-ls.
+fn table() -> SolverTable {
+    SolverTable {
+        ants: Some(10),
+        iterations: Some(20),
+        ..SolverTable::default()
+    }
+}
+
+struct Row {
+    site: String,
+    event: String,
+    planner: &'static str,
+    j1: f64,
+    j: f64,
+    worst_wait: f64,
+    ms: f64,
+    prefix: bool,
+    seam: bool,
+    keep_j: Option<f64>,
+    cold_j: f64,
+}
+
+fn solve(p: &Problem, name: &str, seed: u64) -> Result<Plan> {
+    Ok(by_name(name, &table())?.plan(p, seed, &mut Silent)?.plan)
+}
+
+/// The longest wait of a task node across step `at`, over its expected period: from its
+/// last visit at or before `at` to its first visit after it (or the horizon's end).
+fn worst_wait(p: &Problem, plan: &Plan, at: usize) -> f64 {
+    let inst = &p.instance;
+    let Some(flown) = state_at(inst, plan, at) else {
+        return f64::NAN;
+    };
+    let mut worst = 0.0f64;
+    for i in 0..inst.task_count {
+        let w = flown.state.waiting(i) as usize;
+        let next = (at..inst.horizon).find(|&k0| {
+            (0..plan.paths.len()).any(|m| inst.at(&plan.paths[m], m, k0) == Some(i as u32))
+        });
+        let gap = w + next.map_or(inst.horizon - at, |k0| k0 + 1 - at);
+        worst = worst.max(gap as f64 * inst.step_seconds / inst.periods[i]);
+    }
+    worst
+}
+
+fn j_of(p: &Problem, plan: &Plan) -> (f64, f64) {
+    let e = evaluate(&p.instance, plan);
+    (e.costs.j1, e.costs.j)
+}
+
+fn sites(quick: bool) -> Result<Vec<(String, Scenario)>> {
+    let steps = if quick { 200 } else { 500 };
+    let mut c10 = Scenario::builtin("paper-complete-10")
+        .context("builtin")?
+        .with_fleet(4)?;
+    c10.steps = steps;
+    let mut i15 = Scenario::builtin("paper-incomplete-15").context("builtin")?;
+    i15.steps = steps;
+    let geo = generate(&Spec::new(Kind::Geometric, 20, 4, steps, 7))?;
+    Ok(vec![
+        ("paper-complete-10, 4 UAVs".into(), c10),
+        (
+            format!("paper-incomplete-15, {} UAVs", i15.uav_count()),
+            i15,
+        ),
+        ("geometric-20 (seed 7), 4 UAVs".into(), geo),
+    ])
+}
+
+pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    let quick = args.iter().any(|a| a == "--quick");
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for (site, scenario) in sites(quick)? {
+        let p = scenario.problem()?;
+        let k = p.instance.horizon;
+        let m = p.instance.uav_count();
+        for &planner in PLANNERS {
+            let parent = solve(&p, planner, 1)?;
+            let mut events: Vec<(String, usize, Vec<Event>, Scenario)> = Vec::new();
+            for at in [k / 4, k / 2, 3 * k / 4] {
+                for lost in 0..m {
+                    let mut after = scenario.clone();
+                    let mut starts = after.starts.clone();
+                    starts.remove(lost);
+                    after.starts = starts;
+                    after.shared_start = false;
+                    events.push((
+                        format!("lose UAV {} at {at}", lost + 1),
+                        at,
+                        vec![Event::Lose(lost)],
+                        after,
+                    ));
+                }
+            }
+            let at = k / 2;
+            let taken: Vec<u32> = parent.paths.iter().map(|q| q[at - 1]).collect();
+            if let Some(node) = (0..p.instance.task_count as u32).find(|v| !taken.contains(v)) {
+                let mut after = scenario.clone();
+                after.starts.push(node as usize);
+                after.shared_start = false;
+                events.push((
+                    format!("add a UAV at {} at {at}", p.instance.labels[node as usize]),
+                    at,
+                    vec![Event::AddUav(node)],
+                    after,
+                ));
+            }
+            // Tighten the longest period by a third.
+            let (node, t) = p
+                .instance
+                .periods
+                .iter()
+                .copied()
+                .enumerate()
+                .fold((0, 0.0), |b, (i, t)| if t > b.1 { (i, t) } else { b });
+            let seconds =
+                (t * 2.0 / 3.0 / p.instance.step_seconds).round() * p.instance.step_seconds;
+            let mut after = scenario.clone();
+            after.periods[node] = seconds;
+            events.push((
+                format!(
+                    "period of {} {t} -> {seconds} s at {at}",
+                    p.instance.labels[node]
+                ),
+                at,
+                vec![Event::Period { node, seconds }],
+                after,
+            ));
+            let planner_box = by_name(planner, &table())?;
+            for (what, at, evs, after) in events {
+                let t0 = Instant::now();
+                let r = replan::replan(
+                    &p,
+                    &parent,
+                    at,
+                    k,
+                    &evs,
+                    planner_box.as_ref(),
+                    2,
+                    &mut Silent,
+                )?;
+                let ms = t0.elapsed().as_secs_f64() * 1e3;
+                let report = check(&r.problem.instance, &r.plan);
+                let prefix = parent
+                    .paths
+                    .iter()
+                    .zip(&r.plan.paths)
+                    .all(|(a, b)| a[..at] == b[..at]);
+                let (j1, j) = j_of(&r.problem, &r.plan);
+                let lost: Vec<usize> = evs
+                    .iter()
+                    .filter_map(|e| match e {
+                        Event::Lose(m) => Some(*m),
+                        _ => None,
+                    })
+                    .collect();
+                let keep_j = if lost.is_empty() {
+                    None
+                } else {
+                    let (kp, kplan) = replan::keep_old_paths(&p, &parent, at, &lost)?;
+                    Some(j_of(&kp, &kplan).1)
+                };
+                let cold = after.problem()?;
+                let cold_plan = solve(&cold, planner, 1)?;
+                rows.push(Row {
+                    site: site.clone(),
+                    event: what,
+                    planner,
+                    j1,
+                    j,
+                    worst_wait: worst_wait(&r.problem, &r.plan, at),
+                    ms,
+                    prefix,
+                    seam: report.violations.is_empty() && report.swaps.is_empty(),
+                    keep_j,
+                    cold_j: j_of(&cold, &cold_plan).1,
+                });
+            }
+        }
+    }
+    let page = render(&rows, quick, started.elapsed().as_secs_f64());
+    let path = root.join("docs").join("operations.md");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
+    let (Some(b), Some(e)) = (text.find(BEGIN), text.find(END)) else {
+        anyhow::bail!("{}: markers {BEGIN} / {END} not found", path.display());
+    };
+    let new = format!("{}{BEGIN}\n{page}{}", &text[..b], &text[e..]);
+    std::fs::write(&path, new).with_context(|| format!("{}", path.display()))?;
+    println!("wrote {} ({} rows)", path.display(), rows.len());
+    Ok(())
+}
+
+fn f(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.3}")
+    } else {
+        "inf".into()
+    }
+}
+
+fn render(rows: &[Row], quick: bool, secs: f64) -> String {
+    let mut s = String::new();
+    let profile = if cfg!(debug_assertions) {
+        "dev profile (opt-level 1, dependencies 2)"
+    } else {
+        "release build"
+    };
+    let _ = writeln!(
+        s,
+        "\nGenerated by `cargo xtask operations{}` ({profile}, {secs:.0} s in all, on a \
+         machine shared with other builds: times are upper bounds).\n",
+        if quick { " --quick" } else { "" }
+    );
+    // The issue's targets, on paper-complete-10 with four UAVs, one lost at mid-horizon.
+    let mid: Vec<&Row> = rows
+        .iter()
+        .filter(|r| {
+            r.site.starts_with("paper-complete-10")
+                && r.planner == "omaco-ls"
+                && r.event.starts_with("lose")
+                && r.event
+                    .ends_with(&format!(" at {}", if quick { 100 } else { 250 }))
+        })
+        .collect();
+    let better = mid
+        .iter()
+        .filter(|r| r.keep_j.is_some_and(|k| r.j < k))
+        .count();
+    let within = mid.iter().filter(|r| r.j <= 1.1 * r.cold_j).count();
+    let fast = mid.iter().filter(|r| r.ms < 100.0).count();
+    let clean = rows.iter().filter(|r| r.prefix && r.seam).count();
+    let _ = writeln!(
+        s,
+        "**Targets** (paper-complete-10, four UAVs, one lost at mid-horizon, omaco-ls):\n"
+    );
+    let _ = writeln!(
+        s,
+        "- replanned J below the survivors keeping their old paths: {better} of {} losses — {}",
+        mid.len(),
+        if better == mid.len() {
+            "holds"
+        } else {
+            "does not hold for every UAV"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "- replanned J within 10 % of a cold start for three UAVs: {within} of {} — {}",
+        mid.len(),
+        if within == mid.len() {
+            "holds"
+        } else {
+            "does not hold for every UAV"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "- replanning under 100 ms: {fast} of {} — {}",
+        mid.len(),
+        if fast == mid.len() {
+            "holds"
+        } else {
+            "does not hold"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "- every row: prefix unchanged and seam collision-free (checker: no violation, no swap): {clean} of {}\n",
+        rows.len()
+    );
+    let _ = writeln!(
+        s,
+        "| site | event | planner | J1 | J | worst wait / T across the fault | replan ms | prefix kept | seam clean | J, survivors keep paths | J, cold start after the event |"
+    );
+    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---|---|---:|---:|");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {} | {} | {} | {} |",
+            r.site,
+            r.event,
+            r.planner,
+            f(r.j1),
+            f(r.j),
+            f(r.worst_wait),
+            r.ms,
+            if r.prefix { "yes" } else { "NO" },
+            if r.seam { "yes" } else { "NO" },
+            r.keep_j.map_or("-".into(), f),
+            f(r.cold_j)
+        );
+    }
+    s
+}
