@@ -157,19 +157,18 @@ pub fn split(
     let mut rest_uavs = Vec::new();
     let mut rest_starts = Vec::new();
     let mut previous = Vec::new();
-    for m in 0..count {
+    for (m, (&position, &is_lost)) in flown.positions.iter().zip(&lost).enumerate() {
         let (first, len) = inst.span(m);
         let first = first + 1;
-        let flies = flown.positions[m].is_some();
-        let last = if !flies {
-            first + len - 1
-        } else if lost[m] {
-            at
-        } else {
-            rest_uavs.push(m);
-            rest_starts.push(flown.positions[m].expect("flies"));
-            previous.push(flown.state.previous[m]);
-            horizon
+        let last = match position {
+            None => first + len - 1,
+            Some(_) if is_lost => at,
+            Some(node) => {
+                rest_uavs.push(m);
+                rest_starts.push(node);
+                previous.push(flown.state.previous[m]);
+                horizon
+            }
         };
         spans.push(Span { first, last });
     }

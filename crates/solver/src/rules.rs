@@ -866,8 +866,9 @@ impl Builder {
             let to = e.other(from);
             let left = e.segments - done;
             let row = &mut self.paths[m * k..(m + 1) * k];
-            for t in 1..=(left as usize).min(k.saturating_sub(1)) {
-                row[t] = e.node_at(from, done + t as u32);
+            let end = (left as usize).min(k.saturating_sub(1));
+            for (t, slot) in row.iter_mut().enumerate().take(end + 1).skip(1) {
+                *slot = e.node_at(from, done + t as u32);
             }
             self.prev[m] = from;
             self.from[m] = from;
