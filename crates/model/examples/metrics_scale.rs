@@ -8,6 +8,24 @@
 
 use std::time::Instant;
 
+/// CPU seconds of this process (user + system, from /proc; 0 where there is none): on a
+/// shared machine the wall time also counts the other processes' turns.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the command name, which is in parentheses: utime and stime are the
+    // 12th and 13th of them, in clock ticks of 1/100 s.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    f.get(11)
+        .zip(f.get(12))
+        .map_or(0.0, |(u, s)| (u + s) / 100.0)
+}
+
 use omaco_model::{Plan, Scenario, check, evaluate, idleness, privacy};
 
 fn main() {
@@ -48,6 +66,7 @@ fn main() {
         })
         .collect();
     let plan = Plan::new(paths);
+    let (all, cpu) = (Instant::now(), cpu_seconds());
     let t = Instant::now();
     let _ = evaluate(inst, &plan);
     let _ = check(inst, &plan);
@@ -58,6 +77,7 @@ fn main() {
     let t = Instant::now();
     let p = privacy::privacy(inst, &plan, &privacy::PrivacySettings::default());
     let priv_s = t.elapsed().as_secs_f64();
+    let (all_s, cpu_s) = (all.elapsed().as_secs_f64(), cpu_seconds() - cpu);
     let t = Instant::now();
     let no_intruder = privacy::PrivacySettings {
         tau_fractions: Vec::new(),
@@ -73,4 +93,5 @@ fn main() {
         p.longest_repeat,
         p.headline_intruder_success()
     );
+    println!("every metric: {all_s:.3} s wall, {cpu_s:.2} s CPU");
 }

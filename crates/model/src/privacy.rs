@@ -335,11 +335,14 @@ pub fn privacy(instance: &Instance, plan: &Plan, settings: &PrivacySettings) -> 
         .collect();
 
     let visits = visit_steps(n, plan, k_len);
-    let intruder = settings
-        .tau_fractions
-        .iter()
-        .map(|&f| intrude(instance, &visits, k_len, f, settings.estimate))
-        .collect();
+    let intruder = intruders(
+        instance,
+        &visits,
+        k_len,
+        &settings.tau_fractions,
+        settings.estimate,
+        None,
+    );
 
     Privacy {
         settings: settings.clone(),
@@ -611,6 +614,50 @@ fn better(est: Estimate, free: usize, fit: usize, best_free: usize, best_fit: us
     l > r || (l == r && fit > best_fit)
 }
 
+/// How the free-window counts of one (node, tau) are made. All three give the same counts;
+/// they differ in cost only (P = pairs of a first-half departure and a later window gap,
+/// H = K / 2, S = the FFT size, a power of two above 2H).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Count {
+    /// The pairs' interval ends sorted and swept: O(P log P), no O(H) array.
+    Events,
+    /// A difference array over the pairs: O(P + H).
+    Walk,
+    /// One correlation by FFT: O(S log S) whatever P is.
+    Fft,
+}
+
+impl Count {
+    /// The cheapest way for `pairs` pairs and `departures` departures.
+    fn cheapest(pairs: usize, departures: usize, half: usize, size: usize) -> Count {
+        let events = 2 * pairs + departures + 1;
+        let log = |n: usize| (usize::BITS - n.leading_zeros()) as usize;
+        // Weights measured with `examples/metrics_scale.rs` (release): a pair of the walk
+        // is a cache miss in an array of H counts (about 5 butterflies); a fraction's
+        // share of the FFTs is about one transform of S points, S log S butterflies.
+        let events_cost = events.saturating_mul(2 * log(events));
+        let walk_cost = pairs.saturating_mul(5).saturating_add(half);
+        let fft_cost = size * log(size);
+        if events_cost <= walk_cost && events_cost <= fft_cost {
+            Count::Events
+        } else if walk_cost <= fft_cost {
+            Count::Walk
+        } else {
+            Count::Fft
+        }
+    }
+}
+
+/// One tau fraction of one node, before its free-window counts exist.
+struct NodeTau {
+    fraction: usize,
+    tau: usize,
+    /// (first window start, last window start) of each first-half gap long enough.
+    gaps: Vec<(usize, usize)>,
+    count: Count,
+}
+
+#[cfg(test)]
 fn intrude(
     instance: &Instance,
     visits: &[Vec<usize>],
@@ -618,223 +665,387 @@ fn intrude(
     fraction: f64,
     est: Estimate,
 ) -> Intruder {
-    intrude_with(instance, visits, k_len, fraction, est, None)
+    intruders(instance, visits, k_len, &[fraction], est, None).remove(0)
 }
 
-/// [`intrude`], with the way of counting free windows forced (`Some(true)`: by FFT,
-/// `Some(false)`: pair by pair) or chosen by cost (`None`).
-fn intrude_with(
+/// The intruder at every fraction of `fractions`, in that order. Each node's departures,
+/// and when an FFT is needed its departure spectrum, are made once for all fractions.
+/// `force` fixes the way of counting (tests); `None` takes the cheapest.
+///
+/// Cost per node and fraction: O(V log V) for its V visits, plus the cheapest of the
+/// three counts above, i.e. O(min(P log P, P + H, S log S)); memory O(V + P) or O(S).
+/// An exact count cannot in general avoid a correlation: visits spaced so that every gap
+/// holds one window start make the counts the histogram of differences of the visit set,
+/// for which nothing faster than an FFT (or than the P pairs when sparse) is known.
+fn intruders(
     instance: &Instance,
     visits: &[Vec<usize>],
     k_len: usize,
-    fraction: f64,
+    fractions: &[f64],
     est: Estimate,
-    fft: Option<bool>,
-) -> Intruder {
+    force: Option<Count>,
+) -> Vec<Intruder> {
     let c = instance.step_seconds;
     let half = k_len / 2;
-    let mut per_node = Vec::new();
-    // (free, fit, position in per_node) of the best so far.
-    let mut best: Option<(usize, usize, usize)> = None;
+    let size = (2 * half + 2).next_power_of_two();
+    let mut per_node: Vec<Vec<Attack>> = vec![Vec::new(); fractions.len()];
+    // Per fraction, (free, fit, position in per_node) of the best so far.
+    let mut best: Vec<Option<(usize, usize, usize)>> = vec![None; fractions.len()];
+    let mut transforms: Option<Transforms> = None;
     for (i, v) in visits.iter().enumerate() {
         let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
-        let Some(tau) = tau_steps(fraction, period, c) else {
-            continue;
-        };
-        if tau + 1 > half {
-            continue; // no window of a first-half departure fits in the first half
-        }
         let deps = departures(v, k_len);
         let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
         if first_deps.is_empty() {
             continue;
         }
-        // free_count[d]: first-half departures whose window at delay d is free and ends
-        // before `half`, by a difference array over each gap after the departure. Only
-        // the gaps long enough for a window are walked: (gap start, first and last
-        // window start).
-        let mut diff = vec![0isize; half + 2];
         let first_end = v.partition_point(|&x| x < half);
-        let mut gaps: Vec<(usize, usize, usize)> = Vec::new();
-        for u in 0..first_end {
-            let b = if u + 1 < first_end { v[u + 1] } else { half };
-            if b >= v[u] + 1 + tau {
-                gaps.push((v[u], v[u] + 1, b - tau));
+        let mut todo: Vec<NodeTau> = Vec::new();
+        for (f, &fraction) in fractions.iter().enumerate() {
+            let Some(tau) = tau_steps(fraction, period, c) else {
+                continue;
+            };
+            if tau + 1 > half {
+                continue; // no window of a first-half departure fits in the first half
             }
-        }
-        // Pairs (departure, later gap) walked one by one: quadratic in the visits of a
-        // busy node. Past a size the same counts come from one correlation by FFT.
-        let pairs: usize = first_deps
-            .iter()
-            .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 < a))
-            .sum();
-        let size = (2 * half + 2).next_power_of_two();
-        let by_fft = fft.unwrap_or(pairs > 4 * size * size.trailing_zeros() as usize);
-        if by_fft {
-            correlate_windows(&first_deps, &gaps, size, &mut diff);
-        } else {
-            for &a in &first_deps {
-                let from = gaps.partition_point(|g| g.0 < a);
-                for &(_, lo, hi) in &gaps[from..] {
-                    diff[lo - a] += 1;
-                    diff[hi + 1 - a] -= 1;
+            // The gaps after first-half visits long enough for a window, with the range
+            // of window starts they hold: (first, last).
+            let mut gaps: Vec<(usize, usize)> = Vec::new();
+            for u in 0..first_end {
+                let b = if u + 1 < first_end { v[u + 1] } else { half };
+                if b >= v[u] + 1 + tau {
+                    gaps.push((v[u] + 1, b - tau));
                 }
             }
+            // A window start after a departure a lies in a gap that begins at or after
+            // a (a is itself a visit), so each departure pairs with the gaps from its own.
+            let pairs: usize = first_deps
+                .iter()
+                .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 <= a))
+                .sum();
+            let count = force.unwrap_or(Count::cheapest(pairs, first_deps.len(), half, size));
+            todo.push(NodeTau {
+                fraction: f,
+                tau,
+                gaps,
+                count,
+            });
         }
-        let mut node_best: Option<(usize, usize, usize)> = None; // (free, fit, d)
-        let mut running = 0isize;
-        running += diff[0];
-        // The departures that fit only shrink as d grows: a pointer, not a search.
-        let mut fit = first_deps.len();
-        for (d, &dd) in diff.iter().enumerate().take(half + 1).skip(1) {
-            running += dd;
-            // Departures a with a + d + tau - 1 <= half - 1.
-            let Some(limit) = half.checked_sub(tau + d) else {
-                break;
+        // free[t][d] for the fractions counted densely (Walk, Fft); `None` for Events.
+        let mut dense: Vec<Option<Vec<usize>>> = todo.iter().map(|_| None).collect();
+        let fft_of: Vec<usize> = (0..todo.len())
+            .filter(|&t| todo[t].count == Count::Fft)
+            .collect();
+        if !fft_of.is_empty() {
+            let spectra = correlate_windows(
+                transforms.get_or_insert_with(|| Transforms::new(size)),
+                &first_deps,
+                &todo,
+                &fft_of,
+                half,
+            );
+            for (t, counts) in fft_of.iter().zip(spectra) {
+                dense[*t] = Some(counts.unwrap_or_else(|| walk(&first_deps, &todo[*t], half)));
+            }
+        }
+        for (t, item) in todo.iter().enumerate() {
+            let node_best = match item.count {
+                Count::Events => scan_events(&first_deps, item, half, est),
+                Count::Walk | Count::Fft => {
+                    let free = dense[t]
+                        .take()
+                        .unwrap_or_else(|| walk(&first_deps, item, half));
+                    scan_dense(&first_deps, &free, item.tau, half, est)
+                }
             };
-            while fit > 0 && first_deps[fit - 1] > limit {
-                fit -= 1;
-            }
-            if fit == 0 {
-                break;
-            }
-            let free_count = running.max(0) as usize;
-            if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
-                node_best = Some((free_count, fit, d));
-            }
-        }
-        let Some((free_count, fit, d)) = node_best else {
-            continue;
-        };
-        // Measure on the second half.
-        let mut attempts = 0;
-        let mut successes = 0;
-        for &a in deps.iter().filter(|&&a| a >= half) {
-            let s = a + d;
-            if s + tau > k_len {
+            let Some((free_count, fit, d)) = node_best else {
                 continue;
+            };
+            let tau = item.tau;
+            let fraction = fractions[item.fraction];
+            // Measure on the second half.
+            let mut attempts = 0;
+            let mut successes = 0;
+            for &a in deps.iter().filter(|&&a| a >= half) {
+                let s = a + d;
+                if s + tau > k_len {
+                    continue;
+                }
+                attempts += 1;
+                successes += usize::from(free(v, s, tau));
             }
-            attempts += 1;
-            successes += usize::from(free(v, s, tau));
-        }
-        let attack = Attack {
-            index: i,
-            label: instance.labels.get(i).cloned().unwrap_or_default(),
-            tau_seconds: fraction * period,
-            tau_steps: tau,
-            delay_steps: d,
-            delay_seconds: d as f64 * c,
-            estimated: est.chance(free_count, fit),
-            samples: fit,
-            free_windows: free_count,
-            attempts,
-            successes,
-            success_rate: if attempts == 0 {
-                0.0
-            } else {
-                successes as f64 / attempts as f64
-            },
-        };
-        if best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
-            best = Some((free_count, fit, per_node.len()));
-        }
-        per_node.push(attack);
-    }
-    let target = best.map(|(_, _, p)| per_node[p].clone());
-    Intruder {
-        tau_fraction: fraction,
-        learn_steps: half,
-        success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
-        attempts: target.as_ref().map_or(0, |t| t.attempts),
-        successes: target.as_ref().map_or(0, |t| t.successes),
-        target,
-        per_node,
-    }
-}
-
-/// The difference array of the free-window counts by one correlation: `diff[x]` =
-/// Σ over departures a of (#window intervals starting at a + x − #ending at a + x − 1),
-/// i.e. the correlation of the departures with +1 at every `lo` and −1 at every `hi + 1`.
-/// Pairs whose gap lies before the departure give two lags ≤ 0 that cancel, so all pairs
-/// may be counted. Exact: the counts are integers far below 2^52 and the rounding error
-/// of the FFT far below 1/2.
-fn correlate_windows(
-    deps: &[usize],
-    gaps: &[(usize, usize, usize)],
-    size: usize,
-    diff: &mut [isize],
-) {
-    // Both real signals in one complex FFT: z = w + i·D.
-    let mut re = vec![0.0f64; size];
-    let mut im = vec![0.0f64; size];
-    for &(_, lo, hi) in gaps {
-        re[lo] += 1.0;
-        re[hi + 1] -= 1.0;
-    }
-    for &a in deps {
-        im[a] += 1.0;
-    }
-    fft(&mut re, &mut im, false);
-    // W = (Z[k] + conj Z[-k]) / 2, D^ = (Z[k] - conj Z[-k]) / 2i; P = conj(D^) · W.
-    let mut pr = vec![0.0f64; size];
-    let mut pi = vec![0.0f64; size];
-    for k in 0..size {
-        let nk = (size - k) % size;
-        let (zr, zi, yr, yi) = (re[k], im[k], re[nk], -im[nk]);
-        let (wr, wi) = ((zr + yr) / 2.0, (zi + yi) / 2.0);
-        let (dr, di) = ((zi - yi) / 2.0, (zr - yr) / 2.0); // conj(D^)
-        pr[k] = dr * wr - di * wi;
-        pi[k] = dr * wi + di * wr;
-    }
-    fft(&mut pr, &mut pi, true);
-    let n = size as f64;
-    for (x, d) in diff.iter_mut().enumerate().skip(1) {
-        *d = (pr[x] / n).round() as isize;
-    }
-}
-
-/// In-place iterative radix-2 FFT, `re.len()` a power of two; the inverse is unscaled.
-/// Every root is computed directly (no running products) to keep the error small.
-fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
-    let n = re.len();
-    let mut j = 0usize;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
+            let list = &mut per_node[item.fraction];
+            let attack = Attack {
+                index: i,
+                label: instance.labels.get(i).cloned().unwrap_or_default(),
+                tau_seconds: fraction * period,
+                tau_steps: tau,
+                delay_steps: d,
+                delay_seconds: d as f64 * c,
+                estimated: est.chance(free_count, fit),
+                samples: fit,
+                free_windows: free_count,
+                attempts,
+                successes,
+                success_rate: if attempts == 0 {
+                    0.0
+                } else {
+                    successes as f64 / attempts as f64
+                },
+            };
+            let b = &mut best[item.fraction];
+            if b.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+                *b = Some((free_count, fit, list.len()));
+            }
+            list.push(attack);
         }
     }
-    let sign = if inverse { 1.0 } else { -1.0 };
-    let (wr, wi): (Vec<f64>, Vec<f64>) = (0..n / 2)
-        .map(|k| {
-            let ang = sign * 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            (ang.cos(), ang.sin())
+    fractions
+        .iter()
+        .zip(per_node)
+        .zip(best)
+        .map(|((&fraction, per_node), best)| {
+            let target = best.map(|(_, _, p)| per_node[p].clone());
+            Intruder {
+                tau_fraction: fraction,
+                learn_steps: half,
+                success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+                attempts: target.as_ref().map_or(0, |t| t.attempts),
+                successes: target.as_ref().map_or(0, |t| t.successes),
+                target,
+                per_node,
+            }
         })
-        .unzip();
-    let mut len = 2;
-    while len <= n {
-        let step = n / len;
-        let h = len / 2;
-        for start in (0..n).step_by(len) {
-            for k in 0..h {
-                let (cr, ci) = (wr[k * step], wi[k * step]);
-                let (a, b) = (start + k, start + k + h);
-                let xr = re[b] * cr - im[b] * ci;
-                let xi = re[b] * ci + im[b] * cr;
-                re[b] = re[a] - xr;
-                im[b] = im[a] - xi;
-                re[a] += xr;
-                im[a] += xi;
+        .collect()
+}
+
+/// free[d], d in 0..=half: the first-half departures whose window at delay d is free (and
+/// ends before `half`), by a difference array over each (departure, later gap) pair.
+fn walk(first_deps: &[usize], item: &NodeTau, half: usize) -> Vec<usize> {
+    let mut diff = vec![0isize; half + 2];
+    // Gaps are in step order; a gap's first window start is one past its visit.
+    for &a in first_deps {
+        let from = item.gaps.partition_point(|g| g.0 <= a);
+        for &(lo, hi) in &item.gaps[from..] {
+            diff[lo - a] += 1;
+            diff[hi + 1 - a] -= 1;
+        }
+    }
+    let mut running = 0isize;
+    diff.iter()
+        .take(half + 1)
+        .map(|&dd| {
+            running += dd;
+            running.max(0) as usize
+        })
+        .collect()
+}
+
+/// The best (free, fit, d) of one node from dense counts: d = 1, 2, ... while some
+/// departure's window still fits in the first half.
+fn scan_dense(
+    first_deps: &[usize],
+    free: &[usize],
+    tau: usize,
+    half: usize,
+    est: Estimate,
+) -> Option<(usize, usize, usize)> {
+    let mut node_best: Option<(usize, usize, usize)> = None;
+    // The departures that fit only shrink as d grows: a pointer, not a search.
+    let mut fit = first_deps.len();
+    for (d, &free_count) in free.iter().enumerate().take(half + 1).skip(1) {
+        // Departures a with a + d + tau - 1 <= half - 1.
+        let Some(limit) = half.checked_sub(tau + d) else {
+            break;
+        };
+        while fit > 0 && first_deps[fit - 1] > limit {
+            fit -= 1;
+        }
+        if fit == 0 {
+            break;
+        }
+        if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+            node_best = Some((free_count, fit, d));
+        }
+    }
+    node_best
+}
+
+/// [`scan_dense`] on the pairs' interval ends alone. Between two delays at which a count
+/// or the fit changes nothing changes, and an equal record never replaces the best (ties
+/// go to the smaller delay), so only those delays need looking at.
+fn scan_events(
+    first_deps: &[usize],
+    item: &NodeTau,
+    half: usize,
+    est: Estimate,
+) -> Option<(usize, usize, usize)> {
+    let tau = item.tau;
+    let mut ev: Vec<(usize, isize)> = vec![(1, 0)];
+    for &a in first_deps {
+        let from = item.gaps.partition_point(|g| g.0 <= a);
+        for &(lo, hi) in &item.gaps[from..] {
+            ev.push((lo - a, 1));
+            ev.push((hi + 1 - a, -1));
+        }
+        // Departure a stops fitting at d = half - tau - a + 1.
+        if let Some(last) = half.checked_sub(tau + a) {
+            ev.push((last + 1, 0));
+        }
+    }
+    ev.sort_unstable();
+    let mut node_best: Option<(usize, usize, usize)> = None;
+    let mut fit = first_deps.len();
+    let mut running = 0isize;
+    let mut t = 0;
+    while t < ev.len() {
+        let d = ev[t].0;
+        while t < ev.len() && ev[t].0 == d {
+            running += ev[t].1;
+            t += 1;
+        }
+        if d > half {
+            break;
+        }
+        let Some(limit) = half.checked_sub(tau + d) else {
+            break;
+        };
+        while fit > 0 && first_deps[fit - 1] > limit {
+            fit -= 1;
+        }
+        if fit == 0 {
+            break;
+        }
+        let free_count = running.max(0) as usize;
+        if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+            node_best = Some((free_count, fit, d));
+        }
+    }
+    node_best
+}
+
+use rustfft::num_complex::Complex;
+
+/// The transforms of one size and their buffers, made once per [`intruders`] call and
+/// only when some count needs them (16 bytes per point each).
+struct Transforms {
+    forward: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    inverse: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    scratch: Vec<Complex<f64>>,
+    dep: Vec<Complex<f64>>,
+    buf: Vec<Complex<f64>>,
+}
+
+impl Transforms {
+    fn new(size: usize) -> Transforms {
+        let mut planner = rustfft::FftPlanner::<f64>::new();
+        let forward = planner.plan_fft_forward(size);
+        let inverse = planner.plan_fft_inverse(size);
+        let scratch = forward
+            .get_inplace_scratch_len()
+            .max(inverse.get_inplace_scratch_len());
+        Transforms {
+            forward,
+            inverse,
+            scratch: vec![Complex::default(); scratch],
+            dep: vec![Complex::default(); size],
+            buf: vec![Complex::default(); size],
+        }
+    }
+}
+
+/// The free-window counts of the fractions `which` of `todo` by correlation:
+/// free[d] = Σ over departures a of F(a + d), F the indicator of the window starts (the
+/// union of the gaps' ranges). Pairs with a start before the departure land on lags ≤ 0,
+/// which the size (above 2H) keeps apart from the lags 1..=H read.
+///
+/// Few transforms: the departure spectrum is made once per node; the fractions' F are
+/// packed as digits of base B > D (D departures bound every count) into real channels,
+/// as many digits as the rounding error allows, and two channels share one complex
+/// transform (ch1 + i ch2; the product with the departures' conjugate spectrum inverts to
+/// corr1 + i corr2). Exact: the error bound keeps every packed count within 0.05 of its
+/// integer; a count that comes out further than 0.25 from one is `None`, and is then
+/// walked instead.
+fn correlate_windows(
+    fft: &mut Transforms,
+    first_deps: &[usize],
+    todo: &[NodeTau],
+    which: &[usize],
+    half: usize,
+) -> Vec<Option<Vec<usize>>> {
+    let Transforms {
+        forward,
+        inverse,
+        scratch,
+        dep,
+        buf,
+    } = fft;
+    let size = buf.len();
+    dep.iter_mut().for_each(|z| *z = Complex::default());
+    for &a in first_deps {
+        dep[a].re = 1.0;
+    }
+    forward.process_with_scratch(dep, scratch);
+    // Digits per channel: the packed F is below B^(digits - 1) (1 + 1/B), and the
+    // correlation's error about 2.2e-16 log2(S) |Dep| |F| (norms 2).
+    let base = (first_deps.len() + 1).next_power_of_two() as f64;
+    let log = f64::from(size.trailing_zeros());
+    let error = |digits: i32| {
+        2.2e-16
+            * log
+            * (first_deps.len() as f64).sqrt()
+            * base.powi(digits - 1)
+            * 1.01
+            * (half as f64).sqrt()
+    };
+    let digits = (1..=3).rev().find(|&g| error(g) < 0.05).unwrap_or(1) as usize;
+    let channels: Vec<&[usize]> = which.chunks(digits).collect();
+    let mut out: Vec<Option<Vec<usize>>> = vec![None; todo.len()];
+    let n = size as f64;
+    for pair in channels.chunks(2) {
+        buf.iter_mut().for_each(|z| *z = Complex::default());
+        for (part, channel) in pair.iter().enumerate() {
+            let mut weight = 1.0;
+            for &t in channel.iter() {
+                for &(lo, hi) in &todo[t].gaps {
+                    for z in &mut buf[lo..=hi] {
+                        if part == 0 {
+                            z.re += weight;
+                        } else {
+                            z.im += weight;
+                        }
+                    }
+                }
+                weight *= base;
             }
         }
-        len <<= 1;
+        forward.process_with_scratch(buf, scratch);
+        for (z, d) in buf.iter_mut().zip(dep.iter()) {
+            *z *= d.conj();
+        }
+        inverse.process_with_scratch(buf, scratch);
+        for (part, channel) in pair.iter().enumerate() {
+            let mut counts: Vec<Vec<usize>> = vec![Vec::with_capacity(half + 1); channel.len()];
+            let mut exact = true;
+            // Lags past the last window start hold 0, read like the others (size > 2H).
+            for z in &buf[..=half] {
+                let x = if part == 0 { z.re } else { z.im } / n;
+                let r = x.round();
+                exact &= (x - r).abs() < 0.25 && r >= 0.0;
+                let mut packed = r.max(0.0) as u64;
+                for c in counts.iter_mut() {
+                    c.push((packed % base as u64) as usize);
+                    packed /= base as u64;
+                }
+                exact &= packed == 0;
+            }
+            for (&t, mut c) in channel.iter().zip(counts) {
+                c[0] = 0;
+                out[t] = exact.then_some(c);
+            }
+        }
     }
+    which.iter().map(|&t| out[t].take()).collect()
 }
 
 /// The first form of [`intrude`], one walk over every later gap per departure and a
@@ -1281,15 +1492,58 @@ mod tests {
                         want,
                         "case {case} f {f}"
                     );
-                    // Both ways of counting, whatever the cost rule picks.
-                    for fft in [false, true] {
-                        assert_eq!(
-                            intrude_with(&inst, &visits, k, f, est, Some(fft)),
-                            want,
-                            "case {case} f {f} fft {fft}"
-                        );
-                    }
                 }
+            }
+            // All fractions at once (the FFT packs them as digits, two channels a
+            // transform), by every way of counting, whatever the cost rule picks.
+            let fractions = [0.1, 0.25, 0.5, 1.0, 0.05, 0.75, 2.0][..1 + case % 7].to_vec();
+            for est in [Estimate::Laplace, Estimate::PlugIn] {
+                let want: Vec<Intruder> = fractions
+                    .iter()
+                    .map(|&f| intrude_reference(&inst, &visits, k, f, est))
+                    .collect();
+                for how in [
+                    None,
+                    Some(Count::Events),
+                    Some(Count::Walk),
+                    Some(Count::Fft),
+                ] {
+                    let got = intruders(&inst, &visits, k, &fractions, est, how);
+                    assert_eq!(got, want, "case {case} {how:?}");
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// The intruder equals its first form on random plans: long ones too, where the
+        /// cost rule picks the FFT by itself, and with many fractions packed at once.
+        #[test]
+        fn intruder_equals_its_first_form_on_random_plans(
+            k in 2usize..3000,
+            m in 1usize..4,
+            alpha in 3u32..40,
+            seed in proptest::prelude::any::<u64>(),
+            periods in proptest::collection::vec(1.0f64..400.0, 3),
+            fractions in proptest::collection::vec(0.01f64..2.0, 1..7),
+            plug_in in proptest::prelude::any::<bool>(),
+        ) {
+            let mut seed = seed;
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| (0..k).map(|_| (lcg(&mut seed) % u64::from(alpha)) as u32).collect())
+                .collect();
+            let inst = line(k, periods, vec![0; m]);
+            let plan = Plan::new(paths);
+            let visits = visit_steps(3, &plan, k);
+            let est = if plug_in { Estimate::PlugIn } else { Estimate::Laplace };
+            let want: Vec<Intruder> = fractions
+                .iter()
+                .map(|&f| intrude_reference(&inst, &visits, k, f, est))
+                .collect();
+            for how in [None, Some(Count::Events), Some(Count::Walk), Some(Count::Fft)] {
+                let got = intruders(&inst, &visits, k, &fractions, est, how);
+                proptest::prop_assert_eq!(&got, &want, "{:?}", how);
             }
         }
     }
