@@ -71,6 +71,7 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
     match a.format {
         ExportFormat::Geojson => {
             errors::writable_file(&a.out, "--out")?;
+            errors::not_an_input(&a.out, "--out", &[(&a.plan, "plan file")])?;
             let mut text = serde_json::to_string_pretty(&export::geojson(&file, origin))?;
             text.push('\n');
             write_atomic(&a.out, text.as_bytes()).map_err(|e| errors::write(&a.out, &e))?;
@@ -84,6 +85,7 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
         }
         ExportFormat::Csv => {
             errors::writable_file(&a.out, "--out")?;
+            errors::not_an_input(&a.out, "--out", &[(&a.plan, "plan file")])?;
             let text = export::csv(&file, a.origin);
             write_atomic(&a.out, text.as_bytes()).map_err(|e| errors::write(&a.out, &e))?;
             let _ = writeln!(

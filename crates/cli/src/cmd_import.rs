@@ -16,6 +16,7 @@ use crate::errors;
 
 pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
     errors::writable_file(&a.out, "--out")?;
+    errors::not_an_input(&a.out, "--out", &[(&a.map, "map")])?;
     errors::expect_file(&a.map, "patrolling_sim map")?;
     let rule = match a.period {
         PeriodArg::Auto => PeriodRule::Auto,

@@ -26,6 +26,9 @@ pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.size.plan.json")));
     errors::writable_file(&out, "--out")?;
+    if let Some(input) = a.scenario.as_deref() {
+        errors::not_an_input(&out, "--out", &[(input, "scenario file")])?;
+    }
     let figure = a
         .figure
         .clone()

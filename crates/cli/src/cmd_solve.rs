@@ -19,6 +19,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         PathBuf::from(format!("{}.plan.json", common::file_stem(&scenario.name)))
     });
     errors::writable_file(&out, "--out")?;
+    if let Some(input) = a.scenario.as_deref() {
+        errors::not_an_input(&out, "--out", &[(input, "scenario file")])?;
+    }
     let problem = common::problem(&loaded)?;
     let table = &scenario.solver;
     let name_at = common::key_at(&loaded, "solver.name");

@@ -13,6 +13,7 @@ use crate::errors;
 
 pub fn run(a: ViewArgs) -> Result<ExitCode, Error> {
     errors::writable_file(&a.out, "--out")?;
+    errors::not_an_input(&a.out, "--out", &[(&a.plan, "plan file")])?;
     let (file, _instance) = common::read_plan(&a.plan)?;
     omaco_cli::export::check_nodes(&file).map_err(|e| anyhow!("{}: {e}", a.plan.display()))?;
     let page = viewer::page(&file);

@@ -239,7 +239,7 @@ pub fn check_budget(
     let mut knobs: Vec<String> = Vec::new();
     for p in planners {
         let params = p.params();
-        let work = Work::of(problem, &params);
+        let work = Work::of(problem, p.name(), &params);
         let one = budget::estimate(&work.times(runs as f64));
         total.cpu_seconds += one.cpu_seconds;
         // Runs of a comparison go in parallel, each with its own builders.

@@ -299,6 +299,29 @@ pub fn writable_file(path: &Path, flag: &str) -> Result<(), Error> {
     Ok(())
 }
 
+/// Refuses an output that is one of the command's input files (the same file by device
+/// and inode: a hard link or another spelling of the path counts): writing it would
+/// replace the input the command reads (`solve s.toml --out s.toml`).
+pub fn not_an_input(out: &Path, flag: &str, inputs: &[(&Path, &str)]) -> Result<(), Error> {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(o) = std::fs::metadata(out) else {
+        return Ok(()); // a new name cannot be an input
+    };
+    for (input, what) in inputs {
+        if let Ok(i) = std::fs::metadata(input)
+            && (i.dev(), i.ino()) == (o.dev(), o.ino())
+        {
+            return Err(anyhow!(
+                "{flag} {}: is the input {what} {}; writing there would replace it, give \
+                 another name",
+                out.display(),
+                input.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Creates and removes a probe file in `folder` (with O_EXCL: nothing existing is
 /// touched); says why not if it cannot.
 pub fn writable_folder(folder: &Path) -> Result<(), String> {

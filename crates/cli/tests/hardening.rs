@@ -179,11 +179,356 @@ fn endless_runs_are_refused_with_the_estimate_and_the_override() {
     bad(
         d,
         &["solve", star.to_str().unwrap(), "-q"],
-        &["M = 100 UAVs", "--allow-long"],
+        &["of computing on", "M = 100 UAVs", "--allow-long"],
         &[],
     );
     let names = listing(d);
     assert!(names.iter().all(|n| n.ends_with(".toml")), "{names:?}");
+}
+
+/// A `side` × `side` grid of task nodes 40 m apart (one segment an edge) with `uavs` UAVs
+/// on distinct starts.
+fn grid(dir: &Path, side: usize, uavs: usize) -> PathBuf {
+    let id = |r: usize, c: usize| format!("g{r}_{c}");
+    let starts: Vec<String> = (0..uavs)
+        .map(|u| format!("\"{}\"", id(u / side, u % side)))
+        .collect();
+    let mut s = format!(
+        "name = \"grid\"\n[world]\nsegment_length = 40.0\nspeed = 8.0\n[fleet]\nuavs = {uavs}\n\
+         starts = [{}]\n[horizon]\nsteps = 500\n[graph]\nedges = [\n",
+        starts.join(", ")
+    );
+    for r in 0..side {
+        for c in 0..side {
+            if c + 1 < side {
+                s.push_str(&format!(
+                    "{{ a = \"{}\", b = \"{}\" }},\n",
+                    id(r, c),
+                    id(r, c + 1)
+                ));
+            }
+            if r + 1 < side {
+                s.push_str(&format!(
+                    "{{ a = \"{}\", b = \"{}\" }},\n",
+                    id(r, c),
+                    id(r + 1, c)
+                ));
+            }
+        }
+    }
+    s.push_str("]\n");
+    for r in 0..side {
+        for c in 0..side {
+            s.push_str(&format!(
+                "[[nodes]]\nid = \"{}\"\nx = {}.0\ny = {}.0\nperiod = 1000000.0\n",
+                id(r, c),
+                40 * c,
+                40 * r
+            ));
+        }
+    }
+    let p = dir.join("grid.toml");
+    fs::write(&p, s).unwrap();
+    p
+}
+
+#[test]
+fn a_300_by_300_grid_with_1000_uavs_is_refused_for_its_memory() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let g = grid(d, 300, 1000);
+    let g = g.to_str().unwrap();
+    // Per-UAV pheromone: M layers over ~180,000 edges, what aborted with an allocation
+    // failure before. Refused up front, with the estimate and the override.
+    let line = bad(
+        d,
+        &[
+            "solve",
+            g,
+            "--planner",
+            "omaco",
+            "--pheromone",
+            "per-uav",
+            "--out",
+            "plan.json",
+            "-q",
+        ],
+        &["of memory (limit 4.0 GiB)", "M = 1000 UAVs", "--allow-long"],
+        &[],
+    );
+    assert!(line.contains("GiB of memory"), "{line}");
+    // The default planner on the same site is refused too (for its time), never aborted.
+    bad(
+        d,
+        &["solve", g, "--out", "plan.json", "-q"],
+        &["M = 1000 UAVs", "--allow-long"],
+        &[],
+    );
+    assert_eq!(listing(d), vec!["grid.toml".to_string()]);
+}
+
+/// A plan of the complete paper scenario (one random rollout) at `dir/plan.json`.
+fn a_plan(dir: &Path) -> PathBuf {
+    let out = run(
+        dir,
+        &[
+            "solve",
+            COMPLETE,
+            "--planner",
+            "random",
+            "--rollouts",
+            "1",
+            "--out",
+            "plan.json",
+            "-q",
+        ],
+    );
+    assert_eq!(out.code, Some(0), "{out:?}");
+    dir.join("plan.json")
+}
+
+#[test]
+fn an_output_is_never_one_of_the_inputs() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let plan = a_plan(d);
+    let scenario = d.join("s.toml");
+    fs::copy(COMPLETE, &scenario).unwrap();
+    // Another name for the same file: a hard link.
+    fs::hard_link(&scenario, d.join("same.toml")).unwrap();
+    let map = d.join("grid.graph");
+    fs::copy(GRID, &map).unwrap();
+    let before: Vec<Vec<u8>> = [&plan, &scenario, &map]
+        .iter()
+        .map(|p| fs::read(p).unwrap())
+        .collect();
+    for (args, what) in [
+        (
+            vec!["solve", "s.toml", "--out", "s.toml", "-q"],
+            "scenario file",
+        ),
+        (
+            vec!["solve", "s.toml", "--out", "same.toml", "-q"],
+            "scenario file",
+        ),
+        (
+            vec!["size", "s.toml", "--out", "s.toml", "-q"],
+            "scenario file",
+        ),
+        (
+            vec!["import-graph", "grid.graph", "--out", "grid.graph"],
+            "map",
+        ),
+        (
+            vec![
+                "export",
+                "plan.json",
+                "--format",
+                "csv",
+                "--out",
+                "plan.json",
+            ],
+            "plan file",
+        ),
+        (
+            vec![
+                "export",
+                "plan.json",
+                "--format",
+                "geojson",
+                "--out",
+                "plan.json",
+            ],
+            "plan file",
+        ),
+        (vec!["view", "plan.json", "--out", "plan.json"], "plan file"),
+    ] {
+        bad(
+            d,
+            &args,
+            &[&format!("is the input {what}"), "another name"],
+            &[],
+        );
+    }
+    let after: Vec<Vec<u8>> = [&plan, &scenario, &map]
+        .iter()
+        .map(|p| fs::read(p).unwrap())
+        .collect();
+    assert!(before == after, "an input was changed");
+    let names = listing(d);
+    assert_eq!(
+        names,
+        ["grid.graph", "plan.json", "s.toml", "same.toml"],
+        "{names:?}"
+    );
+}
+
+#[test]
+fn odd_files_are_clear_errors() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let plan = a_plan(d);
+    let text = fs::read_to_string(COMPLETE).unwrap();
+    let plan_text = fs::read_to_string(&plan).unwrap();
+    let scen = |name: &str, body: String| {
+        fs::write(d.join(name), body).unwrap();
+        name.to_string()
+    };
+    // Scenarios: each (file, needles of the one-line error).
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            scen("empty.toml", String::new()),
+            vec!["empty.toml", "world", "missing"],
+        ),
+        (
+            scen(
+                "deep.toml",
+                format!("a = {}{}", "[".repeat(100_000), "]".repeat(100_000)),
+            ),
+            vec!["deep.toml:1", "recursion"],
+        ),
+        (
+            scen(
+                "inline.toml",
+                format!("a = {}1{}", "{ b = ".repeat(50_000), " }".repeat(50_000)),
+            ),
+            vec!["inline.toml:1", "recursion"],
+        ),
+        (
+            scen("dotted.toml", format!("{}y = 1", "x.".repeat(100_000))),
+            vec!["dotted.toml:1", "recursion"],
+        ),
+        (
+            scen(
+                "dup.toml",
+                text.replacen("uavs = 3", "uavs = 3\nuavs = 4", 1),
+            ),
+            vec!["dup.toml:11", "duplicate key"],
+        ),
+        (
+            scen("nan.toml", text.replacen("x = 90.0", "x = nan", 1)),
+            vec!["nan.toml:", "nodes[0].x", "finite"],
+        ),
+        (
+            scen(
+                "big.toml",
+                text.replacen("steps = 500", "steps = 99999999999999999999999", 1),
+            ),
+            vec!["big.toml:14", "horizon.steps"],
+        ),
+        (
+            scen("ctl.toml", "\u{0}\u{1}\u{ff}".into()),
+            vec!["ctl.toml"],
+        ),
+        (
+            scen(
+                "edges.toml",
+                text.replacen(
+                    "edges = \"complete\"",
+                    &format!(
+                        "edges = [{}]",
+                        vec!["{ a = \"1\", b = \"2\" }"; 200_000].join(",")
+                    ),
+                    1,
+                ),
+            ),
+            vec!["edges.toml:", "graph.edges[1]", "listed twice"],
+        ),
+    ];
+    for (file, needles) in &cases {
+        bad(d, &["solve", file, "-q"], needles, &[]);
+    }
+    // A file of /proc (length 0 in its metadata) is read within the limit and refused.
+    bad(
+        d,
+        &["solve", "/proc/self/status", "-q"],
+        &["/proc/self/status:1"],
+        &[],
+    );
+    // A byte-order mark and CRLF line ends are accepted, in scenarios and plan files.
+    let crlf = scen(
+        "crlf.toml",
+        format!("\u{feff}{}", text.replace('\n', "\r\n")),
+    );
+    let ok = run(
+        d,
+        &[
+            "solve",
+            &crlf,
+            "--planner",
+            "random",
+            "--rollouts",
+            "1",
+            "--out",
+            "crlf.json",
+            "-q",
+        ],
+    );
+    assert_eq!(ok.code, Some(0), "{ok:?}");
+    fs::write(d.join("bom.json"), format!("\u{feff}{plan_text}")).unwrap();
+    let ok = run(d, &["verify", "bom.json"]);
+    assert_eq!(ok.code, Some(0), "{ok:?}");
+    // Plan files: each (file, needles).
+    let json = |name: &str, body: String| {
+        fs::write(d.join(name), body).unwrap();
+        name.to_string()
+    };
+    let step = "\"step_seconds\": 5.0";
+    assert!(plan_text.contains(step));
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (json("e.json", String::new()), vec!["e.json:1:0", "EOF"]),
+        (
+            json(
+                "deep.json",
+                format!("{}{}", "[".repeat(100_000), "]".repeat(100_000)),
+            ),
+            vec!["deep.json:1:1", "not a valid plan file"],
+        ),
+        (
+            json("cut.json", plan_text[..plan_text.len() / 2].to_string()),
+            vec!["cut.json:", "EOF while parsing"],
+        ),
+        (
+            json(
+                "e400.json",
+                plan_text.replacen(step, "\"step_seconds\": 1e400", 1),
+            ),
+            vec!["e400.json:", "number out of range"],
+        ),
+        (
+            json(
+                "neg0.json",
+                plan_text.replacen(step, "\"step_seconds\": -0.0", 1),
+            ),
+            vec!["neg0.json", "step_seconds", "must be > 0"],
+        ),
+        (
+            json(
+                "v9.json",
+                plan_text.replacen("omaco-plan/1", "omaco-plan/9", 1),
+            ),
+            vec!["v9.json", "\"omaco-plan/9\" is not supported"],
+        ),
+    ];
+    for (file, needles) in &cases {
+        for cmd in [
+            vec!["verify", file],
+            vec!["evaluate", file],
+            vec!["plot", file, "--out", "fig"],
+            vec!["export", file, "--format", "csv", "--out", "x.csv"],
+            vec!["export", file, "--format", "qgc-wpl", "--out", "wpl"],
+            vec!["view", file, "--out", "x.html"],
+        ] {
+            bad(d, &cmd, needles, &[]);
+        }
+    }
+    let names = listing(d);
+    assert!(
+        names
+            .iter()
+            .all(|n| n.ends_with(".toml") || n.ends_with(".json")),
+        "{names:?}"
+    );
 }
 
 /// A star of `leaves` leaves around a hub where all `uavs` start.

@@ -706,7 +706,8 @@ impl PlanFile {
                 source,
             }
         })?;
-        Self::from_json_str(&text, &name)
+        // A byte-order mark (some Windows editors write one) is not JSON; TOML allows it.
+        Self::from_json_str(text.strip_prefix('\u{feff}').unwrap_or(&text), &name)
     }
 
     pub fn to_json_string(&self) -> String {

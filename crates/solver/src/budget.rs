@@ -18,6 +18,10 @@
 //!   look-ahead: no entry while another is inside), [`NS_PER_DEAD_END_UAV`] per UAV; on
 //!   average Σ d·e / Σd such candidates, e the dead-end arcs of a node.
 //!
+//! Planners that build a dense table over the N task nodes once per run (`cyclic`'s
+//! all-pairs shortest paths by Floyd–Warshall, `markov`'s eigendecompositions; `omaco-ls`
+//! through its `cyclic` seed) add N³ [`NS_PER_DENSE_CUBE`] and N² [`BYTES_PER_DENSE_SQUARE`].
+//!
 //! A colony iteration also refreshes τ^α η^β over every layer: [`NS_PER_LAYER_ARC`] per
 //! arc and layer. Memory: the pheromone (per-UAV layers hold M × (3 × edges + arcs) f64s —
 //! what aborted a 300 × 300 grid with 1,000 UAVs), one builder per parallel slot (its M × K
@@ -50,6 +54,18 @@ pub const DEFAULT_MAX_SECONDS: f64 = 600.0;
 /// Default limit on the estimated peak memory, bytes (4 GiB).
 pub const DEFAULT_MAX_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
 
+/// Nanoseconds per N³ of the dense tables over the N task nodes that some planners build
+/// once per run: `cyclic`'s Floyd–Warshall (one min-plus step per unit), `markov`'s
+/// eigendecompositions (several, for its bisection on the time weighting).
+pub const NS_PER_DENSE_CUBE: f64 = 2.0;
+/// Bytes per N² of those tables at their peak (16 for the all-pairs (steps, length)
+/// table; the eigendecomposition holds a few N × N f64 matrices).
+pub const BYTES_PER_DENSE_SQUARE: f64 = 32.0;
+
+/// Planners that build a dense N × N table over the task nodes (an N = 90,000 grid asked
+/// 130 GB of `cyclic` before it was counted here).
+const DENSE_PLANNERS: [&str; 3] = ["cyclic", "markov", "markov-rate"];
+
 /// Rollouts of the non-colony planners run this many at a time (`planners::run_rollouts`).
 const ROLLOUT_SLOTS: f64 = 32.0;
 
@@ -79,11 +95,17 @@ pub struct Work {
     pub slots: f64,
     /// Pheromone layers (M per-UAV, 1 shared, 0 without pheromone).
     pub layers: f64,
+    /// N when the run builds a dense N × N table over the task nodes (the planner, or
+    /// one of the planners it seeds from, is one of `cyclic`, `markov`, `markov-rate`),
+    /// else 0.
+    pub dense: f64,
+    /// Runs (a comparison's seeds): the dense table is built once per run.
+    pub runs: f64,
 }
 
 impl Work {
-    /// The work of `planner` (by its recorded parameters) on `problem`, run once.
-    pub fn of(problem: &Problem, params: &Map<String, Value>) -> Work {
+    /// The work of the planner `name` (by its recorded parameters) on `problem`, run once.
+    pub fn of(problem: &Problem, name: &str, params: &Map<String, Value>) -> Work {
         let g = &problem.graph;
         let inst = &problem.instance;
         let num = |key: &str| params.get(key).and_then(Value::as_f64);
@@ -108,6 +130,12 @@ impl Work {
                 (r, 0.0, r.min(ROLLOUT_SLOTS), 0.0)
             }
         };
+        let seeds = params.get("seeds").and_then(Value::as_array);
+        let dense = DENSE_PLANNERS.contains(&name)
+            || seeds.is_some_and(|s| {
+                s.iter()
+                    .any(|n| n.as_str().is_some_and(|n| DENSE_PLANNERS.contains(&n)))
+            });
         let edges = g.edges();
         let segments: f64 = edges.iter().map(|e| f64::from(e.segments)).sum();
         let (mut sum_d, mut sum_d2, mut sum_de) = (0.0, 0.0, 0.0);
@@ -136,6 +164,8 @@ impl Work {
             iterations,
             slots,
             layers,
+            dense: if dense { g.task_count() as f64 } else { 0.0 },
+            runs: 1.0,
         }
     }
 
@@ -144,6 +174,7 @@ impl Work {
         Work {
             constructions: self.constructions * runs,
             iterations: self.iterations * runs,
+            runs: self.runs * runs,
             ..self
         }
     }
@@ -213,7 +244,9 @@ pub fn estimate(work: &Work) -> Estimate {
     let per_decision = w.candidates * NS_PER_CANDIDATE + w.dead_ends * w.uavs * NS_PER_DEAD_END_UAV;
     let construction_ns = steps * NS_PER_UAV_STEP + decisions * per_decision;
     let iteration_ns = w.layers * w.arcs * NS_PER_LAYER_ARC;
-    let cpu_seconds = (w.constructions * construction_ns + w.iterations * iteration_ns) * 1e-9;
+    let dense_ns = w.runs * w.dense.powi(3) * NS_PER_DENSE_CUBE;
+    let cpu_seconds =
+        (w.constructions * construction_ns + w.iterations * iteration_ns + dense_ns) * 1e-9;
 
     // A builder: its M × K path (u32), per-UAV and per-node tables.
     let builder = 4.0 * steps + 64.0 * w.uavs + 48.0 * w.nodes + 16.0 * w.edges;
@@ -225,7 +258,8 @@ pub fn estimate(work: &Work) -> Estimate {
     let plan = 4.0 * steps * 2.0 + 16.0 * steps + 8.0 * steps;
     // The problem itself: positions, adjacency, arcs.
     let problem = 40.0 * w.nodes + 48.0 * w.arcs + 32.0 * w.edges;
-    let bytes = w.slots * builder + pheromone + plan + problem;
+    let dense = BYTES_PER_DENSE_SQUARE * w.dense * w.dense;
+    let bytes = w.slots * builder + pheromone + plan + problem + dense;
     Estimate {
         cpu_seconds,
         parallel: w.slots.max(1.0),
@@ -293,6 +327,8 @@ mod tests {
             iterations: 200.0,
             slots: 15.0,
             layers: 3.0,
+            dense: 0.0,
+            runs: 1.0,
         }
     }
 
@@ -368,6 +404,39 @@ mod tests {
         let why = e.over(&Limits::default(), 1).expect("over the limit");
         assert!(why.contains("of memory"), "{why}");
         assert!(e.bytes > 2.87e9, "{e:?}");
+    }
+
+    #[test]
+    fn dense_tables_count_with_the_cube_and_the_square_of_the_task_nodes() {
+        // The paper case's 10 task nodes: nothing to speak of.
+        let small = estimate(&Work {
+            dense: 10.0,
+            ..work()
+        });
+        assert!(small.cpu_seconds < estimate(&work()).cpu_seconds + 1e-3);
+        // A 300 x 300 grid: 90,000 task nodes, an all-pairs table of 130 GB.
+        let e = estimate(&Work {
+            dense: 90_000.0,
+            ..work()
+        });
+        let why = e.over(&Limits::default(), 16).expect("over the limit");
+        assert!(
+            why.contains("of computing") && why.contains("of memory"),
+            "{why}"
+        );
+        // Runs of a comparison each build it.
+        let twice = estimate(
+            &Work {
+                dense: 1000.0,
+                ..work()
+            }
+            .times(2.0),
+        );
+        let once = estimate(&Work {
+            dense: 1000.0,
+            ..work()
+        });
+        assert!(twice.cpu_seconds > 1.9 * once.cpu_seconds);
     }
 
     #[test]
