@@ -84,19 +84,23 @@ impl Rollout for Cyclic {
 /// cycle (by the step at which it decides, so the fleet turns nearly together and keeps
 /// its spacing). A walk flown round and round is periodic (zero entropy); turning back
 /// gives every node periods of many lengths while the spacing keeps them near S / M.
-/// `each` sees the builder after every construction, one per `(forward, back)` pair.
+/// `each` sees the builder after every construction: first the plain walk (`None`, what
+/// `cyclic` flies), then one per `(forward, back)` pair; the tour (an N × N table) is
+/// built once for all of them.
 pub(crate) fn rocking(
     problem: &Problem,
     cycles: &[(u64, u64)],
     rng: &mut crate::Rng,
     builder: &mut crate::rules::Builder,
-    mut each: impl FnMut(&crate::rules::Builder, omaco_model::Costs),
+    mut each: impl FnMut(&crate::rules::Builder, omaco_model::Costs, Option<(u64, u64)>),
 ) {
     if !problem.graph.arcs(0).is_empty() {
         let tour = Tour::new(problem);
         if tour.walk.is_empty() {
             return;
         }
+        let costs = builder.build(problem, &mut Follow::new(&tour), false, rng);
+        each(builder, costs, None);
         let gap = tour.gap.max(1.0);
         for &(f, b) in cycles {
             let mut follow = Follow::new(&tour);
@@ -104,7 +108,7 @@ pub(crate) fn rocking(
             let unit = |x: u64| ((x as f64 * gap / 64.0).round() as u64).max(1);
             follow.rock = Some((unit(f), unit(b)));
             let costs = builder.build(problem, &mut follow, false, rng);
-            each(builder, costs);
+            each(builder, costs, Some((f, b)));
         }
     }
 }
@@ -959,7 +963,11 @@ mod tests {
             &[(32, 8), (40, 8), (64, 16)],
             &mut rng,
             &mut b,
-            |b, costs| {
+            |b, costs, cycle| {
+                if cycle.is_none() {
+                    assert_eq!(costs.j1, plain.j1);
+                    return;
+                }
                 let plan = omaco_model::Plan::new(
                     b.flat_paths()
                         .chunks(p.instance.horizon)

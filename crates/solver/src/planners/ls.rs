@@ -629,6 +629,10 @@ impl Planner for OmacoLs {
         };
         // 1. Seeds: the cheap planners, then a short colony run (a tenth of the effort).
         for name in SEED_PLANNERS {
+            if *name == "cyclic" {
+                // Flown below with the rocking walks, on the one tour they share.
+                continue;
+            }
             let planner = super::with_rollouts(name, 1).expect("a known planner");
             if let Ok(out) = planner.plan(problem, seed, &mut Silent) {
                 history.constructions += out.history.constructions;
@@ -641,26 +645,33 @@ impl Planner for OmacoLs {
         // (walks flown round and round are periodic; rocking ones keep the spacing).
         let mut rng = rng::stream(seed, 0, 1);
         let mut rocker = Builder::new(problem);
-        super::cyclic::rocking(problem, ROCKING, &mut rng, &mut rocker, |b, costs| {
-            history.constructions += 1;
-            // Only a rocking walk that meets every period enters: one that does not is a
-            // poor basin for the search (the walk itself is too slow for the periods).
-            if costs.j1 > 0.0 {
-                return;
-            }
-            offer(
-                &mut best,
-                &mut most_punctual,
-                Found {
-                    log: b.log().to_vec(),
-                    paths: b.flat_paths().to_vec(),
-                    costs,
-                    stats: b.stats(),
-                    soft: soft_min(b.entropies()),
-                    entropies: b.entropies().to_vec(),
-                },
-            );
-        });
+        super::cyclic::rocking(
+            problem,
+            ROCKING,
+            &mut rng,
+            &mut rocker,
+            |b, costs, cycle| {
+                history.constructions += 1;
+                // The plain walk always enters; a rocking one only when it meets every period:
+                // one that does not is a poor basin for the search (the walk is too slow for
+                // the periods).
+                if cycle.is_some() && costs.j1 > 0.0 {
+                    return;
+                }
+                offer(
+                    &mut best,
+                    &mut most_punctual,
+                    Found {
+                        log: b.log().to_vec(),
+                        paths: b.flat_paths().to_vec(),
+                        costs,
+                        stats: b.stats(),
+                        soft: soft_min(b.entropies()),
+                        entropies: b.entropies().to_vec(),
+                    },
+                );
+            },
+        );
         let colony_effort = (self.effort * 3 / 10).max(1);
         let ants = 15.min(colony_effort);
         let params = ColonyParams {
