@@ -34,6 +34,9 @@ use crate::Rng;
 
 const NONE: u32 = u32::MAX;
 
+/// Candidate flag: locked, and its conflicts not counted yet (see `Builder::settle`).
+const PENDING: u8 = 16;
+
 /// How a policy's scores turn into a choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Selection {
@@ -203,6 +206,29 @@ impl Candidate {
     }
 }
 
+/// The [`Traffic`] of a builder, borrowing only the fields it reads (a macro, so that the
+/// candidate buffers can be borrowed mutably beside it).
+macro_rules! traffic {
+    ($b:expr) => {
+        Traffic {
+            node_head: &$b.node_head,
+            node_next: &$b.node_next,
+            edge_head: &$b.edge_head,
+            edge_next: &$b.edge_next,
+            arrive: &$b.arrive,
+            from: &$b.from,
+            depart: &$b.depart,
+            target: &$b.target,
+            edge: &$b.edge,
+            res_head: &$b.res_head,
+            res_next: &$b.res_next,
+            res_step: &$b.res_step,
+            corridors: &$b.corridors,
+            horizon: $b.horizon,
+        }
+    };
+}
+
 /// The construction engine; one per worker, reused across constructions.
 #[derive(Debug, Clone)]
 pub struct Builder {
@@ -236,6 +262,9 @@ pub struct Builder {
     scores: Vec<f64>,
     flags: Vec<u8>,
     conflicts: Vec<u32>,
+    /// The free candidates of the current decision, packed in arc order, and their scores.
+    free_local: Vec<u32>,
+    free_score: Vec<f64>,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -300,6 +329,8 @@ impl Builder {
             scores: vec![0.0; max_degree],
             flags: vec![0; max_degree],
             conflicts: vec![0; max_degree],
+            free_local: vec![0; max_degree],
+            free_score: vec![0.0; max_degree],
             candidates: Vec::with_capacity(max_degree),
             moves: Vec::with_capacity(k * m / 2 + 16),
             flown: vec![0.0; m],
@@ -557,8 +588,6 @@ impl Builder {
         let base = graph.arc_offset(i);
         let previous = (self.prev[m] != NONE).then_some(self.prev[m]);
         let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
-        // The usual case, in one pass: candidates that are neither taboo nor locked nor in
-        // conflict, with their total score for the roulette.
         let len = arcs.len();
         let scores = &mut self.scores[..len];
         policy.score_all(&d, base, arcs, scores);
@@ -567,80 +596,48 @@ impl Builder {
         let (mut total, mut count) = (0.0, 0u32);
         let flags = &mut self.flags[..len];
         let conflicts_of = &mut self.conflicts[..len];
-        let (node_head, node_next, edge_head, edge_next) = (
-            &self.node_head[..],
-            &self.node_next[..],
-            &self.edge_head[..],
-            &self.edge_next[..],
-        );
-        let (arrive, from, depart) = (&self.arrive[..], &self.from[..], &self.depart[..]);
-        let (corridors, target, edge) = (&self.corridors, &self.target[..], &self.edge[..]);
-        let (res_head, res_next, res_step) =
-            (&self.res_head[..], &self.res_next[..], &self.res_step[..]);
-        let horizon = self.horizon;
-        let corridor_arcs = &corridors.arc[base..base + len];
+        let traffic = traffic!(self);
+        let (node_head, edge_head, res_head) =
+            (traffic.node_head, traffic.edge_head, traffic.res_head);
+        let special = &self.corridors.special[base..base + len];
         let prev = self.prev[m];
-        let trips = &corridors.round_trip[base..base + len];
-        for (((((a, sc), fl), cf), &corridor), &trip) in arcs
+        let (free_local, free_score) = (&mut self.free_local[..len], &mut self.free_score[..len]);
+        // Branch-light: the free candidates are packed into `free_*` in arc order (always
+        // written, kept by advancing `count`), and `total` adds +0.0 for the others, which
+        // leaves its bits as the sum over the free ones alone.
+        for (l, ((((a, sc), fl), cf), &special)) in arcs
             .iter()
             .zip(scores.iter_mut())
             .zip(flags.iter_mut())
             .zip(conflicts_of.iter_mut())
-            .zip(corridor_arcs)
-            .zip(trips)
+            .zip(special)
+            .enumerate()
         {
-            let arrival = k0 + a.segments;
+            let on = node_head[a.to as usize];
+            let locked = exclusion && on != NONE;
+            let mut f = (prev == a.to) as u8 | (locked as u8) << 1;
             let mut conflicts = 0;
-            let mut o = node_head[a.to as usize];
-            let locked = exclusion && o != NONE;
-            // Conflicts after the horizon are no conflicts: the plan ends before them.
-            if (arrival as usize) < horizon {
-                while o != NONE {
-                    if arrive[o as usize] == arrival {
-                        conflicts += 1;
-                    }
-                    o = node_next[o as usize];
-                }
-                conflicts += reserved(res_head, res_next, res_step, a.to, arrival, m);
+            if locked {
+                // Not free whatever its conflicts: counted only if a fallback or a replay
+                // needs them (`settle`).
+                f |= PENDING;
+            } else if on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE || special {
+                // Someone flies to or reserves the target or is on the edge, or the arc
+                // enters a corridor (NONE is all ones: the AND is NONE only if all are).
+                let (c, trap) = traffic.conflicts(a, base + l, i, k0, m);
+                conflicts = c;
+                f |= (trap as u8) << 2 | ((c > 0) as u8) << 3;
             }
-            let mut o = edge_head[a.edge as usize];
-            while o != NONE {
-                let ou = o as usize;
-                let meets_in_time = if from[ou] != i {
-                    // Opposite directions meet at step (s + k0 + d') / 2, on a node when the
-                    // sum is even, on a segment when it is odd; both count up to step K.
-                    ((a.segments + k0 + depart[ou]) as usize) <= 2 * (horizon - 1)
-                } else {
-                    depart[ou] == k0
-                };
-                if meets_in_time {
-                    conflicts += 1;
-                }
-                o = edge_next[ou];
-            }
-            // Into a corridor from its mouth: the return to the mouth is already fixed.
-            if trip > 0 && ((k0 + trip) as usize) < horizon {
-                let back = k0 + trip;
-                let mut o = node_head[i as usize];
-                while o != NONE {
-                    if arrive[o as usize] == back {
-                        conflicts += 1;
-                    }
-                    o = node_next[o as usize];
-                }
-                conflicts += reserved(res_head, res_next, res_step, i, back, m);
-            }
-            let trap = corridor != NONE && corridors.occupied(target, edge, corridor, m);
-            *sc = sc.max(0.0);
+            let s = sc.max(0.0);
+            *sc = s;
             *cf = conflicts;
-            *fl = (prev == a.to) as u8
-                | (locked as u8) << 1
-                | (trap as u8) << 2
-                | ((conflicts > 0) as u8) << 3;
-            if *fl == 0 {
-                total += *sc;
-                count += 1;
-            }
+            *fl = f;
+            let free = f == 0;
+            let c = count as usize;
+            free_local[c] = l as u32;
+            free_score[c] = s;
+            total += f64::from_bits(s.to_bits() & (free as u64).wrapping_neg());
+            count += free as u32;
         }
         let selection = policy.selection();
         // A replayed decision: the log's, while it matches (same problem, same prefix) and,
@@ -671,43 +668,27 @@ impl Builder {
         } else {
             Mode::Policy
         };
-        let explore = (mode == Mode::Explore && count > 0).then(|| {
-            let mut r = rng.random_range(0..count);
-            let mut last = 0;
-            for (l, &fl) in self.flags[..len].iter().enumerate() {
-                if fl == 0 {
-                    last = l;
-                    if r == 0 {
-                        break;
-                    }
-                    r -= 1;
-                }
-            }
-            last
-        });
+        let explore = (mode == Mode::Explore && count > 0)
+            .then(|| self.free_local[rng.random_range(0..count) as usize] as usize);
         let fast = explore.or_else(|| {
             (selection == Selection::Roulette && count > 0 && total > 0.0 && total.is_finite())
                 .then(|| {
                     let mut r = rng.random::<f64>() * total;
-                    let mut last = 0;
-                    for (l, (&sc, &fl)) in self.scores[..len]
+                    let free = &self.free_score[..count as usize];
+                    // The last free candidate when rounding leaves r >= 0 to the end.
+                    let j = free
                         .iter()
-                        .zip(&self.flags[..len])
-                        .enumerate()
-                    {
-                        if fl == 0 {
-                            last = l;
+                        .position(|&sc| {
                             r -= sc;
-                            if r < 0.0 {
-                                break;
-                            }
-                        }
-                    }
-                    last
+                            r < 0.0
+                        })
+                        .unwrap_or(free.len() - 1);
+                    self.free_local[j] as usize
                 })
         });
         // The rare cases work on full candidates.
         if fast.is_none() {
+            self.settle_all(problem, i, k0, m);
             self.candidates.clear();
             for l in 0..len {
                 let fl = self.flags[l];
@@ -742,6 +723,26 @@ impl Builder {
         self.commit(problem, policy, m, k0, (i, previous), pick);
     }
 
+    /// Counts the conflicts of candidate `l` if they were left pending (a locked one), so
+    /// that its flags are those of the full check.
+    fn settle(&mut self, problem: &Problem, i: u32, k0: u32, m: usize, l: usize) {
+        if self.flags[l] & PENDING == 0 {
+            return;
+        }
+        let graph = &problem.graph;
+        let arc = graph.arc_offset(i) + l;
+        let (c, trap) = traffic!(self).conflicts(&graph.arcs(i)[l], arc, i, k0, m);
+        self.conflicts[l] = c;
+        self.flags[l] = (self.flags[l] & !PENDING) | (trap as u8) << 2 | ((c > 0) as u8) << 3;
+    }
+
+    /// [`Builder::settle`] for every candidate: the fallback ranks them all.
+    fn settle_all(&mut self, problem: &Problem, i: u32, k0: u32, m: usize) {
+        for l in 0..problem.graph.arcs(i).len() {
+            self.settle(problem, i, k0, m, l);
+        }
+    }
+
     /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
     /// drops from its own flags, logs it, and commits the flight.
     fn commit<P: Policy + ?Sized>(
@@ -753,6 +754,7 @@ impl Builder {
         (i, previous): (u32, Option<u32>),
         pick: usize,
     ) {
+        self.settle(problem, i, k0, m, pick);
         let graph = &problem.graph;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
@@ -823,6 +825,77 @@ impl Builder {
     }
 }
 
+/// What the feasibility check of a candidate reads: the other UAVs' flights and the
+/// reservations, borrowed from the builder for one decision.
+struct Traffic<'a> {
+    node_head: &'a [u32],
+    node_next: &'a [u32],
+    edge_head: &'a [u32],
+    edge_next: &'a [u32],
+    arrive: &'a [u32],
+    from: &'a [u32],
+    depart: &'a [u32],
+    target: &'a [u32],
+    edge: &'a [u32],
+    res_head: &'a [u32],
+    res_next: &'a [u32],
+    res_step: &'a [u32],
+    corridors: &'a Corridors,
+    horizon: usize,
+}
+
+impl Traffic<'_> {
+    /// Conflicts of UAV `m` at task node `i` flying `a` (flat index `arc`) at step `k0`, and
+    /// whether it enters an occupied dead-end corridor. Out of line: most candidates meet
+    /// nobody and never come here, which keeps the candidate loop small.
+    #[inline(never)]
+    fn conflicts(&self, a: &Arc, arc: usize, i: u32, k0: u32, m: usize) -> (u32, bool) {
+        let horizon = self.horizon;
+        let arrival = k0 + a.segments;
+        let mut conflicts = 0;
+        // Conflicts after the horizon are no conflicts: the plan ends before them.
+        if (arrival as usize) < horizon {
+            conflicts += self.arrivals(a.to, arrival, m);
+        }
+        let mut o = self.edge_head[a.edge as usize];
+        while o != NONE {
+            let ou = o as usize;
+            let meets_in_time = if self.from[ou] != i {
+                // Opposite directions meet at step (s + k0 + d') / 2, on a node when the
+                // sum is even, on a segment when it is odd; both count up to step K.
+                ((a.segments + k0 + self.depart[ou]) as usize) <= 2 * (horizon - 1)
+            } else {
+                self.depart[ou] == k0
+            };
+            if meets_in_time {
+                conflicts += 1;
+            }
+            o = self.edge_next[ou];
+        }
+        // Into a corridor from its mouth: the return to the mouth is already fixed.
+        let trip = self.corridors.round_trip[arc];
+        if trip > 0 && ((k0 + trip) as usize) < horizon {
+            conflicts += self.arrivals(i, k0 + trip, m);
+        }
+        let corridor = self.corridors.arc[arc];
+        let trap = corridor != NONE && self.corridors.occupied(self.target, self.edge, corridor, m);
+        (conflicts, trap)
+    }
+
+    /// UAVs other than `m` arriving at `node` at `step`, reservations included.
+    fn arrivals(&self, node: u32, step: u32, m: usize) -> u32 {
+        let mut n = 0;
+        let mut o = self.node_head[node as usize];
+        while o != NONE {
+            if self.arrive[o as usize] == step {
+                n += 1;
+            }
+            o = self.node_next[o as usize];
+        }
+        n + reserved(self.res_head, self.res_next, self.res_step, node, step, m)
+    }
+}
+
 impl Corridors {
     /// Whether a UAV other than `m` is inside corridor `c`: standing on or flying to one of
     /// its nodes (`target`), or flying one of its edges (`edge`). O(M), and only for arcs
@@ -850,6 +923,8 @@ struct Corridors {
     /// Per arc from a corridor's mouth into it: the steps of the round trip to the dead end
     /// and back (a UAV inside cannot turn, nobody else may enter); 0 for other arcs.
     round_trip: Vec<u32>,
+    /// Per arc: it enters a corridor or reserves a return, so its check is never skipped.
+    special: Vec<bool>,
 }
 
 impl Corridors {
@@ -860,6 +935,7 @@ impl Corridors {
             edge: vec![NONE; g.edges().len()],
             arc: vec![NONE; g.arc_count()],
             round_trip: vec![0; g.arc_count()],
+            special: Vec::new(),
         };
         let mut id = 0u32;
         for leaf in (0..n as u32).filter(|&v| g.arcs(v).len() == 1) {
@@ -904,6 +980,12 @@ impl Corridors {
             }
             id += 1;
         }
+        c.special = c
+            .arc
+            .iter()
+            .zip(&c.round_trip)
+            .map(|(&corridor, &trip)| corridor != NONE || trip > 0)
+            .collect();
         c
     }
 }
