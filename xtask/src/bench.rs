@@ -48,7 +48,8 @@ struct Row {
     target: String,
     measured: String,
     spread: String,
-    pass: bool,
+    /// `None` for a figure without a target.
+    pass: Option<bool>,
 }
 
 fn omaco(params: ColonyParams) -> Colony {
@@ -100,7 +101,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         target: "< 20 ms".into(),
         measured: format!("{m1:.1} ms"),
         spread: format!("{:.1}–{:.1} ms", t1[0], t1[t1.len() - 1]),
-        pass: m1 < 20.0,
+        pass: Some(m1 < 20.0),
     });
     let two = pool(2);
     let t2 = time_ms(reps, |i| {
@@ -112,7 +113,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         target: "≥ 1.7×".into(),
         measured: format!("{:.2}× ({m2:.1} ms)", m1 / m2),
         spread: format!("{:.1}–{:.1} ms", t2[0], t2[t2.len() - 1]),
-        pass: m1 / m2 >= 1.7,
+        pass: Some(m1 / m2 >= 1.7),
     });
     let constructions = table1.ants * table1.iterations;
     let random =
@@ -126,62 +127,82 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         target: "≤ 3×".into(),
         measured: format!("{:.2}× (random {mr:.1} ms)", m1 / mr),
         spread: format!("{:.1}–{:.1} ms", tr[0], tr[tr.len() - 1]),
-        pass: m1 / mr <= 3.0,
+        pass: Some(m1 / mr <= 3.0),
     });
 
-    eprintln!("bench: scale case in a child process");
-    let exe = std::env::current_exe()?;
-    let scale_args: Vec<String> = if quick {
-        vec![
-            "bench-child".into(),
-            "300".into(),
-            "15".into(),
-            "10000".into(),
-            "4".into(),
-            "5".into(),
+    eprintln!("bench: the whole process, omaco solve");
+    whole_process(root, reps, &mut rows)?;
+
+    // (nodes, UAVs, K, Z, N_c, planner, time target s, memory target MiB)
+    let cases: &[(usize, usize, usize, usize, usize, &str, f64, f64)] = if quick {
+        &[
+            (300, 15, 10_000, 4, 5, "omaco", 1.5, 1024.0),
+            (300, 15, 10_000, 4, 5, "omaco-ls", f64::NAN, f64::NAN),
         ]
     } else {
-        vec![
-            "bench-child".into(),
-            "1000".into(),
-            "50".into(),
-            "50000".into(),
-            "8".into(),
-            "20".into(),
+        &[
+            (1000, 50, 50_000, 8, 20, "omaco", 1.5, 1024.0),
+            (10_000, 200, 100_000, 8, 20, "omaco", 10.0, 2048.0),
+            (1000, 50, 50_000, 8, 20, "omaco-ls", f64::NAN, f64::NAN),
         ]
     };
-    let out = std::process::Command::new(&exe)
-        .args(&scale_args)
-        .output()?;
-    if !out.status.success() {
-        bail!(
-            "scale child failed: {}",
-            String::from_utf8_lossy(&out.stderr)
+    for &(n, m, k, z, nc, planner, time_target, mem_target) in cases {
+        eprintln!("bench: scale case {n} x {m} x {k} ({planner}) in a child process");
+        let exe = std::env::current_exe()?;
+        let args: Vec<String> = [n, m, k, z, nc]
+            .iter()
+            .map(|v| v.to_string())
+            .chain([planner.to_string()])
+            .collect();
+        let out = std::process::Command::new(&exe)
+            .arg("bench-child")
+            .args(&args)
+            .output()?;
+        if !out.status.success() {
+            bail!(
+                "scale child failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let text = String::from_utf8(out.stdout)?;
+        let mut fields = text.split_whitespace();
+        let wall: f64 = fields.next().context("child wall time")?.parse()?;
+        let rss_kib: f64 = fields.next().context("child memory")?.parse()?;
+        let gen_ms: f64 = fields.next().context("child generation time")?.parse()?;
+        let effort = if planner == "omaco" {
+            format!("Z {z}, N_c {nc}")
+        } else {
+            format!("effort {} constructions", z * nc)
+        };
+        let desc = format!(
+            "{planner}, geometric site {n} nodes, {m} UAVs, K {k}, {effort}, 2 threads, one run"
         );
+        let target = |t: f64, unit: &str| {
+            if t.is_nan() {
+                "—".to_string()
+            } else {
+                format!("< {t} {unit}")
+            }
+        };
+        rows.push(Row {
+            figure: format!("{desc}: solve wall time"),
+            target: target(time_target, "s"),
+            measured: format!("{:.2} s", wall / 1e3),
+            spread: format!("(site generated in {:.2} s)", gen_ms / 1e3),
+            pass: (!time_target.is_nan()).then_some(wall < time_target * 1e3),
+        });
+        rows.push(Row {
+            figure: format!("{desc}: peak memory"),
+            target: if mem_target.is_nan() {
+                "—".into()
+            } else {
+                format!("< {:.0} GiB", mem_target / 1024.0)
+            },
+            measured: format!("{:.0} MiB", rss_kib / 1024.0),
+            spread: "VmHWM of the child".into(),
+            pass: (!mem_target.is_nan()).then_some(rss_kib < mem_target * 1024.0),
+        });
     }
-    let text = String::from_utf8(out.stdout)?;
-    let mut fields = text.split_whitespace();
-    let wall: f64 = fields.next().context("child wall time")?.parse()?;
-    let rss_kib: f64 = fields.next().context("child memory")?.parse()?;
-    let gen_ms: f64 = fields.next().context("child generation time")?.parse()?;
-    let desc = format!(
-        "geometric site {} nodes, {} UAVs, K {}, Z {}, N_c {}, 2 threads, one run",
-        scale_args[1], scale_args[2], scale_args[3], scale_args[4], scale_args[5]
-    );
-    rows.push(Row {
-        figure: format!("{desc}: solve wall time"),
-        target: "< 10 s".into(),
-        measured: format!("{:.2} s", wall / 1e3),
-        spread: format!("(site generated in {:.2} s)", gen_ms / 1e3),
-        pass: wall < 10_000.0,
-    });
-    rows.push(Row {
-        figure: format!("{desc}: peak memory"),
-        target: "< 1 GiB".into(),
-        measured: format!("{:.0} MiB", rss_kib / 1024.0),
-        spread: "VmHWM of the child".into(),
-        pass: rss_kib < 1024.0 * 1024.0,
-    });
 
     eprintln!("bench: scaling series");
     let base = if quick {
@@ -232,7 +253,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
                 .map(|(x, t)| format!("{x}: {t:.0} ms"))
                 .collect::<Vec<_>>()
                 .join(", "),
-            pass: (0.9..=1.2).contains(&s),
+            pass: Some((0.9..=1.2).contains(&s)),
         });
         series.push((name, pts));
     }
@@ -247,7 +268,11 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             r.target,
             r.measured,
             r.spread,
-            if r.pass { "pass" } else { "short" }
+            match r.pass {
+                Some(true) => "pass",
+                Some(false) => "short",
+                None => "",
+            }
         );
     }
     println!("{table}");
@@ -270,8 +295,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// The scale case, run as `xtask bench-child N M K Z NC`: prints wall ms, VmHWM KiB and
-/// generation ms.
+/// The scale case, run as `xtask bench-child N M K Z NC [PLANNER]` on two threads: prints
+/// wall ms, VmHWM KiB and generation ms. PLANNER is `omaco` (Z ants, N_c iterations, the
+/// default) or a planner of the library with Z × N_c constructions.
 pub fn child(args: &[String]) -> Result<()> {
     let num = |i: usize| -> Result<usize> {
         args.get(i)
@@ -284,13 +310,20 @@ pub fn child(args: &[String]) -> Result<()> {
     let s = generate(&Spec::new(Kind::Geometric, n, m, k, 1))?;
     let problem = s.problem()?;
     let gen_ms = t.elapsed().as_secs_f64() * 1e3;
-    let planner = omaco(ColonyParams {
-        ants: z,
-        iterations: nc,
-        ..ColonyParams::default()
-    });
+    let name = args.get(5).map_or("omaco", String::as_str);
+    let planner: Box<dyn Planner> = if name == "omaco" {
+        Box::new(omaco(ColonyParams {
+            ants: z,
+            iterations: nc,
+            ..ColonyParams::default()
+        }))
+    } else {
+        omaco_solver::planners::with_rollouts(name, z * nc)
+            .with_context(|| format!("unknown planner {name}"))?
+    };
+    let two = pool(2);
     let t = Instant::now();
-    let out = planner.plan(&problem, 1, &mut Silent)?;
+    let out = two.install(|| planner.plan(&problem, 1, &mut Silent))?;
     let wall = t.elapsed().as_secs_f64() * 1e3;
     let report = omaco_model::check(&problem.instance, &out.plan);
     if !report.violations.is_empty() && out.history.forced_in_plan == 0 {
@@ -303,6 +336,107 @@ pub fn child(args: &[String]) -> Result<()> {
         .and_then(|l| l.split_whitespace().nth(1))
         .unwrap_or("0");
     println!("{wall} {hwm} {gen_ms}");
+    Ok(())
+}
+
+/// `omaco solve paper-complete-10 --threads 1 --quiet` as a child process, `reps` times:
+/// the median wall time of the whole process (start, parsing, search, metrics, plan file,
+/// exit), then the median of each phase `--timings` reports.
+fn whole_process(root: &Path, reps: usize, rows: &mut Vec<Row>) -> Result<()> {
+    // The binary of this build: built beside xtask (same profile, same target folder).
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "-p",
+            "omaco-cli",
+            "--bin",
+            "omaco",
+        ])
+        .current_dir(root)
+        .status()?;
+    if !status.success() {
+        bail!("cargo build -p omaco-cli failed");
+    }
+    let exe = std::env::current_exe()?;
+    let omaco = exe.with_file_name("omaco");
+    let dir = std::env::temp_dir().join(format!("omaco-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let out = dir.join("p.plan.json");
+    let run = |timings: bool| -> Result<(f64, String)> {
+        let mut cmd = std::process::Command::new(&omaco);
+        cmd.args([
+            "solve",
+            "paper-complete-10",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out);
+        if timings {
+            cmd.arg("--timings");
+        }
+        let t = Instant::now();
+        let o = cmd.output()?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if !o.status.success() {
+            bail!("omaco solve failed: {}", String::from_utf8_lossy(&o.stderr));
+        }
+        Ok((ms, String::from_utf8_lossy(&o.stderr).into_owned()))
+    };
+    run(false)?; // warm the page cache
+    let mut walls = (0..reps)
+        .map(|_| run(false).map(|r| r.0))
+        .collect::<Result<Vec<f64>>>()?;
+    walls.sort_by(f64::total_cmp);
+    let mw = median(&walls);
+    // Phases: name -> the value of each run.
+    let mut phases: Vec<(String, Vec<f64>)> = Vec::new();
+    for _ in 0..reps {
+        let (_, err) = run(true)?;
+        for line in err
+            .lines()
+            .skip_while(|l| !l.starts_with("timings"))
+            .skip(1)
+        {
+            let mut parts = line.trim().rsplitn(2, ' ');
+            let (Some(v), Some(name)) = (parts.next(), parts.next()) else {
+                continue;
+            };
+            let v: f64 = v.parse().context("a --timings value")?;
+            let name = name.trim().to_string();
+            match phases.iter_mut().find(|p| p.0 == name) {
+                Some(p) => p.1.push(v),
+                None => phases.push((name, vec![v])),
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let breakdown = phases
+        .iter_mut()
+        .map(|(name, v)| {
+            v.sort_by(f64::total_cmp);
+            format!("{name} {:.2}", median(v))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    rows.push(Row {
+        figure: "whole process `omaco solve paper-complete-10 --threads 1 --quiet`".into(),
+        target: "< 35 ms".into(),
+        measured: format!("{mw:.1} ms"),
+        spread: format!("{:.1}–{:.1} ms", walls[0], walls[walls.len() - 1]),
+        pass: Some(mw < 35.0),
+    });
+    rows.push(Row {
+        figure: "same, `--timings` phases (median ms; total: inside `main`)".into(),
+        target: "—".into(),
+        measured: breakdown,
+        spread: String::new(),
+        pass: None,
+    });
     Ok(())
 }
 

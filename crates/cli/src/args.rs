@@ -281,6 +281,10 @@ pub struct SolveArgs {
     /// Run even when the estimate says it would take over 10 minutes or 4 GiB of memory
     #[arg(long)]
     pub allow_long: bool,
+    /// Print where the time went (start-up, scenario, discretisation, search, metrics,
+    /// plan file, ...) on stderr after the summary
+    #[arg(long)]
+    pub timings: bool,
 }
 
 #[derive(Debug, Args)]

@@ -13,13 +13,18 @@ use crate::common::{self, Effort, Progress};
 use crate::errors::{self, PlannerSource};
 
 pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
+    // Start-up: from `main` to here (arguments, signal watcher, panic hook).
+    let mut timings = common::Timings::new("start-up");
     let loaded = common::load_scenario(a.scenario.as_deref())?;
+    timings.lap("scenario");
     let scenario = &loaded.scenario;
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("{}.plan.json", common::file_stem(&scenario.name)))
     });
     errors::writable_file(&out, "--out")?;
+    timings.lap("output checks");
     let problem = common::problem(&loaded)?;
+    timings.lap("discretisation");
     let table = &scenario.solver;
     let name_at = common::key_at(&loaded, "solver.name");
     let (name, from) = match (&a.planner, &table.name) {
@@ -50,6 +55,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         a.allow_long,
     )?;
     let colony = common::is_colony(planner.as_ref());
+    timings.lap("planner, budget");
     if !a.quiet {
         if colony && a.rollouts.is_some() {
             eprintln!("omaco: note: --rollouts is for non-colony planners; {name} ignores it");
@@ -70,9 +76,14 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let mut progress = Progress {
         bar: common::progress_bar(a.quiet, "iterations"),
     };
+    let pool = common::pool(a.threads)?;
+    timings.lap("thread pool");
     let started = Instant::now();
-    let outcome = common::in_pool(a.threads, || planner.plan(&problem, seed, &mut progress))?;
+    let outcome = common::install(pool.as_ref(), || {
+        planner.plan(&problem, seed, &mut progress)
+    });
     let elapsed = started.elapsed();
+    timings.lap("search");
     progress.bar.finish_and_clear();
     let outcome = outcome.map_err(|e| errors::solver(e, from))?;
 
@@ -91,10 +102,12 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         &outcome.history.best_per_iteration,
         outcome.history.best_iteration,
     ));
+    timings.lap("plan metrics");
     file.write(&out).map_err(|e| match e {
         omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
         other => errors::plan_file(other),
     })?;
+    timings.lap("plan file");
 
     let m = &file.metrics;
     let eval = omaco_model::evaluate(instance, &outcome.plan);
@@ -102,6 +115,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let ws = &eval.per_node[worst];
     let feasibility =
         omaco_model::Feasibility::of(&omaco_model::check(instance, &outcome.plan), &eval);
+    timings.lap("summary metrics");
     let mut s = String::new();
     // The verdict leads: J1 = 0 of a plan that never visits a node must not read as good.
     let _ = writeln!(s, "{}", feasibility.headline());
@@ -198,6 +212,10 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     );
     let _ = writeln!(s, "plan          {}", out.display());
     common::print(&s)?;
+    timings.lap("summary");
+    if a.timings {
+        eprint!("{}", timings.report());
+    }
     Ok(if feasibility.is_feasible() {
         ExitCode::SUCCESS
     } else {

@@ -290,16 +290,74 @@ pub fn check_budget(
 
 /// Runs `f` in a pool of `threads` workers, or in rayon's global pool.
 pub fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
+    Ok(install(pool(threads)?.as_ref(), f))
+}
+
+/// The thread pool of `--threads T`; `None` (the global pool) without it.
+pub fn pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, Error> {
     match threads {
-        None => Ok(f()),
+        None => Ok(None),
         Some(t) => {
             self::threads(Some(t))?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
                 .build()
                 .with_context(|| format!("--threads {t}: cannot start the thread pool"))?;
-            Ok(pool.install(f))
+            Ok(Some(pool))
         }
+    }
+}
+
+/// Runs `f` in `pool`, or in the global pool when there is none.
+pub fn install<T: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        None => f(),
+        Some(p) => p.install(f),
+    }
+}
+
+/// When `main` began: the start of `solve --timings`.
+pub static STARTED: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+
+/// Wall time per phase of a command, for `--timings`.
+#[derive(Debug)]
+pub struct Timings {
+    last: std::time::Instant,
+    phases: Vec<(&'static str, std::time::Duration)>,
+}
+
+impl Timings {
+    /// Starts with the phase from `main`'s start to now.
+    pub fn new(first: &'static str) -> Self {
+        let now = std::time::Instant::now();
+        let started = *STARTED.get_or_init(|| now);
+        Timings {
+            last: now,
+            phases: vec![(first, now - started)],
+        }
+    }
+
+    /// Ends phase `name` now.
+    pub fn lap(&mut self, name: &'static str) {
+        let now = std::time::Instant::now();
+        self.phases.push((name, now - self.last));
+        self.last = now;
+    }
+
+    /// One line per phase, in milliseconds, and the total since `main` began.
+    pub fn report(&self) -> String {
+        let mut s = String::from("timings (wall, ms)\n");
+        let mut total = std::time::Duration::ZERO;
+        for (name, d) in &self.phases {
+            total += *d;
+            s.push_str(&format!("  {name:<15} {:>9.2}\n", d.as_secs_f64() * 1e3));
+        }
+        s.push_str(&format!(
+            "  {:<15} {:>9.2}\n",
+            "total",
+            total.as_secs_f64() * 1e3
+        ));
+        s
     }
 }
 

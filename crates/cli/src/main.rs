@@ -27,6 +27,7 @@ use clap::Parser;
 use args::{Cli, Command};
 
 fn main() -> ExitCode {
+    let _ = common::STARTED.set(std::time::Instant::now());
     errors::install_panic_hook();
     cleanup::install();
     let cli = match Cli::try_parse() {

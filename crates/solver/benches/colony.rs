@@ -1,8 +1,10 @@
 //! Hot paths on `paper-complete-10` with Table 1 parameters, for OMACO and classic ACO:
-//! one decision (one construction divided by its decisions, reported as its own figure),
-//! each measured over varying ants so that the branch predictor cannot learn one,
-//! one ant's construction (warm buffers, as inside an iteration), one iteration (Z = 15),
-//! a full run (N_c = 200) on one thread and on all, and the evaluation of one plan.
+//! one ant's construction (warm buffers, as inside an iteration), both the same ant again
+//! and again and a new ant (a new random stream) every time, and one decision (the new-ant
+//! figure per decision); one iteration (Z = 15), a full run (N_c = 200) on one thread and
+//! on all, and the evaluation of one plan. The same ant again is the faster figure: the
+//! branch predictor learns its one construction (`docs/performance.md`); the new-ant
+//! figures are what an iteration pays.
 //! Run with `cargo bench -p omaco-solver`.
 
 use std::hint::black_box;
@@ -26,11 +28,23 @@ fn colony(c: &mut Criterion) {
         run.construct_one(0);
         let decisions = run.builder(0).stats().decisions as u64;
         let mut group = c.benchmark_group(format!("{name}/construction"));
-        group.bench_function("one ant", |b| b.iter(|| black_box(run.construct_one(0))));
+        group.bench_function("one ant, the same again", |b| {
+            b.iter(|| black_box(run.construct_one(0)))
+        });
+        let mut z = 0;
+        group.bench_function("one ant, a new one each time", |b| {
+            b.iter(|| {
+                z += 1;
+                black_box(run.construct_one(z))
+            })
+        });
         // The same work counted per decision: criterion reports time per element.
         group.throughput(Throughput::Elements(decisions));
         group.bench_function("per decision", |b| {
-            b.iter(|| black_box(run.construct_one(0)))
+            b.iter(|| {
+                z += 1;
+                black_box(run.construct_one(z))
+            })
         });
         group.finish();
         let mut group = c.benchmark_group(format!("{name}/1 thread"));
