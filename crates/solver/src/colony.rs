@@ -391,9 +391,14 @@ impl<'p> ColonyRun<'p> {
         let eta_max = eta.iter().copied().fold(0.0, f64::max);
         let eta_beta = eta.iter().map(|e| (e / eta_max).powf(p.beta)).collect();
         let slots = (0..p.ants)
-            .map(|_| Slot {
-                builder: Builder::new(problem),
-                costs: Costs::combine(0.0, 0.0, 1.0),
+            .map(|_| {
+                // Only the best ant's paths are ever read: the others are never written.
+                let mut builder = Builder::new(problem);
+                builder.defer_paths();
+                Slot {
+                    builder,
+                    costs: Costs::combine(0.0, 0.0, 1.0),
+                }
             })
             .collect();
         Ok(ColonyRun {
@@ -458,8 +463,11 @@ impl<'p> ColonyRun<'p> {
     }
 
     /// The warm builder of slot `z` (the plan and counts of its last construction).
-    pub fn builder(&self, z: usize) -> &Builder {
-        &self.slots[z % self.slots.len()].builder
+    pub fn builder(&mut self, z: usize) -> &Builder {
+        let n = self.slots.len();
+        let builder = &mut self.slots[z % n].builder;
+        builder.write_paths(self.problem);
+        builder
     }
 
     /// One iteration: Z ants in parallel, then ranking, evaporation (20) and deposit (21)
@@ -481,7 +489,7 @@ impl<'p> ColonyRun<'p> {
             slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
         });
         // Sequential, in ant order: the result never depends on the thread count.
-        for slot in &self.slots {
+        for slot in &mut self.slots {
             let s = slot.builder.stats();
             self.history.forced_total += s.forced;
             self.history.constructions += 1;
@@ -491,6 +499,7 @@ impl<'p> ColonyRun<'p> {
                 .is_none_or(|(c, bs)| better(&slot.costs, &s, c, bs))
             {
                 self.best = Some((slot.costs, s));
+                slot.builder.write_paths(problem);
                 self.best_paths.copy_from_slice(slot.builder.flat_paths());
             }
         }

@@ -26,7 +26,7 @@
 //! Waiting times are never stored per step: f_{k,j} is (k - last visit of j) · c.
 //! After warm-up the builder allocates nothing: all buffers live in it and are reused.
 
-use omaco_graph::Arc;
+use omaco_graph::{Arc, DiscreteEdge};
 use omaco_model::{Costs, Evaluator, Problem};
 use rand::Rng as _;
 
@@ -236,12 +236,19 @@ pub struct Builder {
     uavs: usize,
     /// Flat paths, row m holds UAV m's K positions.
     paths: Vec<u32>,
+    /// Paths left out of the constructions (`defer_paths`), and the last one's not
+    /// written yet; `first` holds each UAV's first decision node until they are.
+    defer_paths: bool,
+    paths_pending: bool,
+    first: Vec<u32>,
     target: Vec<u32>,
     prev: Vec<u32>,
     edge: Vec<u32>,
     from: Vec<u32>,
     depart: Vec<u32>,
     arrive: Vec<u32>,
+    /// The UAVs arriving at the current event, in index order.
+    due: Vec<u32>,
     /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node.
     edge_head: Vec<u32>,
     edge_next: Vec<u32>,
@@ -310,12 +317,16 @@ impl Builder {
             horizon: k,
             uavs: m,
             paths: vec![0; m * k],
+            defer_paths: false,
+            paths_pending: false,
+            first: vec![0; m],
             target: vec![0; m],
             prev: vec![NONE; m],
             edge: vec![NONE; m],
             from: vec![0; m],
             depart: vec![0; m],
             arrive: vec![0; m],
+            due: vec![0; m],
             edge_head: vec![NONE; problem.graph.edges().len()],
             edge_next: vec![NONE; m],
             node_head: vec![NONE; n],
@@ -539,32 +550,39 @@ impl Builder {
                 self.paths[m * k] = s;
             }
         }
+        // Where each UAV makes its first decision, for `write_paths`.
+        self.first.copy_from_slice(&self.target);
+        self.paths_pending = self.defer_paths;
         // Event-driven: only steps at which some UAV arrives at a task node matter.
         loop {
             let k0 = self.arrive.iter().copied().min().unwrap_or(u32::MAX);
             if k0 as usize >= k {
                 break;
             }
+            // The UAVs arriving now, in index order, gathered without a branch per UAV.
+            let mut n = 0;
+            for (m, &a) in self.arrive.iter().enumerate() {
+                self.due[n] = m as u32;
+                n += (a == k0) as usize;
+            }
             // Arrivals first, so that every decision of this step sees every visit of it.
-            for m in 0..self.uavs {
-                if self.arrive[m] == k0 {
-                    let j = self.target[m];
-                    self.evaluator.visit(j, k0);
-                    self.last_visit[j as usize] = k0 as f64;
-                    if self.edge[m] != NONE {
-                        unlink(&mut self.edge_head, &mut self.edge_next, self.edge[m], m);
-                        unlink(&mut self.node_head, &mut self.node_next, j, m);
-                        self.edge[m] = NONE;
-                    }
+            for d in 0..n {
+                let m = self.due[d] as usize;
+                let j = self.target[m];
+                self.evaluator.visit(j, k0);
+                self.last_visit[j as usize] = k0 as f64;
+                if self.edge[m] != NONE {
+                    unlink(&mut self.edge_head, &mut self.edge_next, self.edge[m], m);
+                    unlink(&mut self.node_head, &mut self.node_next, j, m);
+                    self.edge[m] = NONE;
                 }
             }
             if k0 as usize + 1 >= k {
                 break;
             }
-            for m in 0..self.uavs {
-                if self.arrive[m] == k0 {
-                    self.decide(problem, policy, exclusion, rng, m, k0);
-                }
+            for d in 0..n {
+                let m = self.due[d] as usize;
+                self.decide(problem, policy, exclusion, rng, m, k0);
             }
         }
         self.stats.uncovered = (0..inst.task_count)
@@ -803,25 +821,64 @@ impl Builder {
         }
         self.moves.push((m as u32, a.edge));
         self.flown[m] += a.length;
-        let k = self.horizon;
-        let row = &mut self.paths[m * k..(m + 1) * k];
-        let end = (k0 as usize + a.segments as usize).min(k - 1);
-        let span = &mut row[k0 as usize + 1..=end];
-        // Virtual nodes are numbered from end `a` towards `b` (`DiscreteEdge::node_at`).
-        let inner = a.segments as usize - 1;
-        let (virt, tail) = span.split_at_mut(inner.min(span.len()));
-        if i == e.a {
-            for (t, slot) in virt.iter_mut().enumerate() {
-                *slot = e.first_virtual + t as u32;
-            }
-        } else {
-            for (t, slot) in virt.iter_mut().enumerate() {
-                *slot = e.first_virtual + (inner - 1 - t) as u32;
-            }
+        if !self.defer_paths {
+            fly(&mut self.paths, self.horizon, m, k0, i, a, e);
         }
-        if let Some(slot) = tail.first_mut() {
-            *slot = a.to;
+    }
+
+    /// Leaves the paths out of every construction until [`Builder::write_paths`] asks for
+    /// them: a colony needs the paths of its best ant only, and skipping the others saves
+    /// the writes (K · M per construction) and, on large problems, the memory they touch.
+    pub(crate) fn defer_paths(&mut self) {
+        self.defer_paths = true;
+    }
+
+    /// Writes the paths of the last construction from its log, if they were deferred.
+    pub(crate) fn write_paths(&mut self, problem: &Problem) {
+        if !self.paths_pending {
+            return;
         }
+        self.paths_pending = false;
+        let graph = &problem.graph;
+        // Each UAV decides where it stands: its first node, then each move's end.
+        for l in &self.log {
+            let m = l.uav as usize;
+            let i = self.first[m];
+            let a = &graph.arcs(i)[l.local as usize];
+            fly(
+                &mut self.paths,
+                self.horizon,
+                m,
+                l.step,
+                i,
+                a,
+                graph.edge(a.edge),
+            );
+            self.first[m] = a.to;
+        }
+    }
+}
+
+/// Writes into `paths` (rows of `k` steps) the flight of UAV `m` from task node `i` along
+/// `a` (edge `e`) decided at step `k0`: its virtual nodes, then its end, up to the horizon.
+fn fly(paths: &mut [u32], k: usize, m: usize, k0: u32, i: u32, a: &Arc, e: &DiscreteEdge) {
+    let row = &mut paths[m * k..(m + 1) * k];
+    let end = (k0 as usize + a.segments as usize).min(k - 1);
+    let span = &mut row[k0 as usize + 1..=end];
+    // Virtual nodes are numbered from end `a` towards `b` (`DiscreteEdge::node_at`).
+    let inner = a.segments as usize - 1;
+    let (virt, tail) = span.split_at_mut(inner.min(span.len()));
+    if i == e.a {
+        for (t, slot) in virt.iter_mut().enumerate() {
+            *slot = e.first_virtual + t as u32;
+        }
+    } else {
+        for (t, slot) in virt.iter_mut().enumerate() {
+            *slot = e.first_virtual + (inner - 1 - t) as u32;
+        }
+    }
+    if let Some(slot) = tail.first_mut() {
+        *slot = a.to;
     }
 }
 
