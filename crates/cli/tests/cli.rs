@@ -384,6 +384,61 @@ fn solve_without_arguments_plans_the_builtin() {
 }
 
 #[test]
+fn solve_timings_lists_every_phase_on_stderr_and_leaves_the_rest_alone() {
+    let dir = TempDir::new().unwrap();
+    let mut args = vec!["solve", COMPLETE, "--threads", "1", "--out", "a.json"];
+    args.extend_from_slice(FAST);
+    let plain = ok(dir.path(), &args);
+    args[5] = "b.json";
+    args.push("--timings");
+    let timed = ok(dir.path(), &args);
+    assert_eq!(
+        fs::read(dir.path().join("a.json")).unwrap(),
+        fs::read(dir.path().join("b.json")).unwrap()
+    );
+    // The summary is the same but for the time and the plan's name.
+    let strip = |s: &str| {
+        s.lines()
+            .filter(|l| !l.starts_with("time") && !l.starts_with("plan "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(strip(&plain.stdout), strip(&timed.stdout));
+    assert_eq!(plain.stderr, "");
+    let lines: Vec<&str> = timed.stderr.lines().collect();
+    assert_eq!(
+        lines.first(),
+        Some(&"timings (wall, ms)"),
+        "{}",
+        timed.stderr
+    );
+    let mut sum = 0.0;
+    let mut names = Vec::new();
+    for l in &lines[1..] {
+        let (name, v) = l.trim().rsplit_once(' ').expect("name and value");
+        let v: f64 = v.parse().expect("milliseconds");
+        assert!(v >= 0.0, "{l}");
+        if name.trim() == "total" {
+            assert!((v - sum).abs() < 0.1, "total {v} vs sum {sum}");
+        } else {
+            sum += v;
+        }
+        names.push(name.trim().to_string());
+    }
+    for phase in [
+        "start-up",
+        "scenario",
+        "discretisation",
+        "search",
+        "plan metrics",
+        "plan file",
+        "total",
+    ] {
+        assert!(names.iter().any(|n| n == phase), "no {phase}: {names:?}");
+    }
+}
+
+#[test]
 fn same_seed_same_plan_whatever_the_threads() {
     let dir = TempDir::new().unwrap();
     let run_with = |t: &str, name: &str| {
