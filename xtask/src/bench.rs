@@ -133,8 +133,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     eprintln!("bench: the whole process, omaco solve");
     whole_process(root, reps, &mut rows)?;
 
-    // (nodes, UAVs, K, Z, N_c, planner, time target s, memory target MiB)
-    let cases: &[(usize, usize, usize, usize, usize, &str, f64, f64)] = if quick {
+    let cases: &[ScaleCase] = if quick {
         &[
             (300, 15, 10_000, 4, 5, "omaco", 1.5, 1024.0),
             (300, 15, 10_000, 4, 5, "omaco-ls", f64::NAN, f64::NAN),
@@ -338,6 +337,9 @@ pub fn child(args: &[String]) -> Result<()> {
     println!("{wall} {hwm} {gen_ms}");
     Ok(())
 }
+
+/// (nodes, UAVs, K, Z, N_c, planner, time target s, memory target MiB; NaN: no target)
+type ScaleCase = (usize, usize, usize, usize, usize, &'static str, f64, f64);
 
 /// `omaco solve paper-complete-10 --threads 1 --quiet` as a child process, `reps` times:
 /// the median wall time of the whole process (start, parsing, search, metrics, plan file,
