@@ -47,6 +47,7 @@
 //!     tau_steps - 1 <= K - 1), one attempt; success as above. Success rate = successes /
 //!     attempts, 0 when there is no attempt.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::{Instance, Plan};
@@ -685,19 +686,75 @@ fn intruders(
     est: Estimate,
     force: Option<Count>,
 ) -> Vec<Intruder> {
-    let c = instance.step_seconds;
     let half = k_len / 2;
-    let size = (2 * half + 2).next_power_of_two();
     let mut per_node: Vec<Vec<Attack>> = vec![Vec::new(); fractions.len()];
     // Per fraction, (free, fit, position in per_node) of the best so far.
     let mut best: Vec<Option<(usize, usize, usize)>> = vec![None; fractions.len()];
-    let mut transforms: Option<Transforms> = None;
-    for (i, v) in visits.iter().enumerate() {
+    // Nodes are independent: each is attacked on its own threads (with its own FFT plans),
+    // and the results are gathered in node order, so the figures do not depend on the
+    // number of threads.
+    let attacks: Vec<Vec<(usize, Attack, usize, usize)>> = visits
+        .par_iter()
+        .enumerate()
+        .map_init(
+            || None::<Transforms>,
+            |transforms, (i, v)| {
+                node_attacks(instance, i, v, k_len, fractions, est, force, transforms)
+            },
+        )
+        .collect();
+    for list in attacks {
+        for (f, attack, free_count, fit) in list {
+            let list = &mut per_node[f];
+            let b = &mut best[f];
+            if b.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
+                *b = Some((free_count, fit, list.len()));
+            }
+            list.push(attack);
+        }
+    }
+    fractions
+        .iter()
+        .zip(per_node)
+        .zip(best)
+        .map(|((&fraction, per_node), best)| {
+            let target = best.map(|(_, _, p)| per_node[p].clone());
+            Intruder {
+                tau_fraction: fraction,
+                learn_steps: half,
+                success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+                attempts: target.as_ref().map_or(0, |t| t.attempts),
+                successes: target.as_ref().map_or(0, |t| t.successes),
+                target,
+                per_node,
+            }
+        })
+        .collect()
+}
+
+/// The intruder's attacks on task node `i` (visit steps `v`), one per fraction it can
+/// attack: (fraction index, attack, free windows, samples).
+#[allow(clippy::too_many_arguments)]
+fn node_attacks(
+    instance: &Instance,
+    i: usize,
+    v: &[usize],
+    k_len: usize,
+    fractions: &[f64],
+    est: Estimate,
+    force: Option<Count>,
+    transforms: &mut Option<Transforms>,
+) -> Vec<(usize, Attack, usize, usize)> {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let size = (2 * half + 2).next_power_of_two();
+    let mut out = Vec::new();
+    {
         let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
         let deps = departures(v, k_len);
         let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
         if first_deps.is_empty() {
-            continue;
+            return out;
         }
         let first_end = v.partition_point(|&x| x < half);
         let mut todo: Vec<NodeTau> = Vec::new();
@@ -774,7 +831,6 @@ fn intruders(
                 attempts += 1;
                 successes += usize::from(free(v, s, tau));
             }
-            let list = &mut per_node[item.fraction];
             let attack = Attack {
                 index: i,
                 label: instance.labels.get(i).cloned().unwrap_or_default(),
@@ -793,30 +849,10 @@ fn intruders(
                     successes as f64 / attempts as f64
                 },
             };
-            let b = &mut best[item.fraction];
-            if b.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
-                *b = Some((free_count, fit, list.len()));
-            }
-            list.push(attack);
+            out.push((item.fraction, attack, free_count, fit));
         }
     }
-    fractions
-        .iter()
-        .zip(per_node)
-        .zip(best)
-        .map(|((&fraction, per_node), best)| {
-            let target = best.map(|(_, _, p)| per_node[p].clone());
-            Intruder {
-                tau_fraction: fraction,
-                learn_steps: half,
-                success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
-                attempts: target.as_ref().map_or(0, |t| t.attempts),
-                successes: target.as_ref().map_or(0, |t| t.successes),
-                target,
-                per_node,
-            }
-        })
-        .collect()
+    out
 }
 
 /// free[d], d in 0..=half: the first-half departures whose window at delay d is free (and
@@ -1252,6 +1288,40 @@ mod tests {
         assert_eq!(a.free_windows, 0);
         assert_eq!(a.successes, 0);
         assert_eq!(r.successes, 0);
+    }
+
+    #[test]
+    fn the_intruder_is_the_same_on_one_and_two_threads() {
+        let mut seed = 7u64;
+        let k = 400;
+        let inst = line(k, vec![40.0, 20.0, 60.0], vec![0, 2]);
+        // Two UAVs wandering the line 0-3-1-4-2 at random, turning only on task nodes.
+        const CHAIN: [u32; 5] = [0, 3, 1, 4, 2];
+        let walk = |seed: &mut u64, start: usize| -> Vec<u32> {
+            let (mut at, mut up) = (start, start == 0);
+            (0..k)
+                .map(|_| {
+                    let here = CHAIN[at];
+                    if at % 2 == 0 {
+                        up = at == 0 || (at < 4 && lcg(seed) % 2 == 0);
+                    }
+                    at = if up { at + 1 } else { at - 1 };
+                    here
+                })
+                .collect()
+        };
+        let plan = Plan::new(vec![walk(&mut seed, 0), walk(&mut seed, 4)]);
+        let settings = PrivacySettings::default();
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| privacy(&inst, &plan, &settings))
+        };
+        let one = run(1);
+        assert!(one.intruder.iter().any(|r| !r.per_node.is_empty()));
+        assert_eq!(one, run(2));
     }
 
     #[test]
