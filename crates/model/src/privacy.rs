@@ -1303,7 +1303,7 @@ mod tests {
                 .map(|_| {
                     let here = CHAIN[at];
                     if at % 2 == 0 {
-                        up = at == 0 || (at < 4 && lcg(seed) % 2 == 0);
+                        up = at == 0 || (at < 4 && lcg(seed).is_multiple_of(2));
                     }
                     at = if up { at + 1 } else { at - 1 };
                     here
