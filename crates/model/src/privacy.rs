@@ -818,41 +818,87 @@ fn node_attacks(
             let Some((free_count, fit, d)) = node_best else {
                 continue;
             };
-            let tau = item.tau;
-            let fraction = fractions[item.fraction];
-            // Measure on the second half.
-            let mut attempts = 0;
-            let mut successes = 0;
-            for &a in deps.iter().filter(|&&a| a >= half) {
-                let s = a + d;
-                if s + tau > k_len {
-                    continue;
-                }
-                attempts += 1;
-                successes += usize::from(free(v, s, tau));
-            }
-            let attack = Attack {
-                index: i,
-                label: instance.labels.get(i).cloned().unwrap_or_default(),
-                tau_seconds: fraction * period,
-                tau_steps: tau,
-                delay_steps: d,
-                delay_seconds: d as f64 * c,
-                estimated: est.chance(free_count, fit),
-                samples: fit,
-                free_windows: free_count,
-                attempts,
-                successes,
-                success_rate: if attempts == 0 {
-                    0.0
-                } else {
-                    successes as f64 / attempts as f64
-                },
+            let seen = Seen {
+                free_count,
+                fit,
+                delay: d,
+                tau: item.tau,
             };
+            let attack = measured(
+                instance,
+                k_len,
+                i,
+                v,
+                &deps,
+                fractions[item.fraction],
+                seen,
+                est,
+            );
             out.push((item.fraction, attack, free_count, fit));
         }
     }
     out
+}
+
+/// What the intruder learnt of one node in the first half: the best delay after a
+/// departure, the free windows it saw there out of `fit` samples, for windows of `tau`.
+#[derive(Debug, Clone, Copy)]
+struct Seen {
+    free_count: usize,
+    fit: usize,
+    delay: usize,
+    tau: usize,
+}
+
+/// The attack on node `i` (visit steps `v`, departures `deps`) that `seen` suggests,
+/// measured on the second half of the horizon.
+#[allow(clippy::too_many_arguments)]
+fn measured(
+    instance: &Instance,
+    k_len: usize,
+    i: usize,
+    v: &[usize],
+    deps: &[usize],
+    fraction: f64,
+    seen: Seen,
+    est: Estimate,
+) -> Attack {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
+    let Seen {
+        free_count,
+        fit,
+        delay: d,
+        tau,
+    } = seen;
+    let (mut attempts, mut successes) = (0, 0);
+    for &a in deps.iter().filter(|&&a| a >= half) {
+        let s = a + d;
+        if s + tau > k_len {
+            continue;
+        }
+        attempts += 1;
+        successes += usize::from(free(v, s, tau));
+    }
+    Attack {
+        index: i,
+        label: instance.labels.get(i).cloned().unwrap_or_default(),
+        tau_seconds: fraction * period,
+        tau_steps: tau,
+        delay_steps: d,
+        delay_seconds: d as f64 * c,
+        estimated: est.chance(free_count, fit),
+        samples: fit,
+        free_windows: free_count,
+        attempts,
+        successes,
+        success_rate: if attempts == 0 {
+            0.0
+        } else {
+            successes as f64 / attempts as f64
+        },
+    }
 }
 
 /// free[d], d in 0..=half: the first-half departures whose window at delay d is free (and
@@ -1154,35 +1200,13 @@ fn intrude_reference(
         let Some((free_count, fit, d)) = node_best else {
             continue;
         };
-        // Measure on the second half.
-        let mut attempts = 0;
-        let mut successes = 0;
-        for &a in deps.iter().filter(|&&a| a >= half) {
-            let s = a + d;
-            if s + tau > k_len {
-                continue;
-            }
-            attempts += 1;
-            successes += usize::from(free(v, s, tau));
-        }
-        let attack = Attack {
-            index: i,
-            label: instance.labels.get(i).cloned().unwrap_or_default(),
-            tau_seconds: fraction * period,
-            tau_steps: tau,
-            delay_steps: d,
-            delay_seconds: d as f64 * c,
-            estimated: est.chance(free_count, fit),
-            samples: fit,
-            free_windows: free_count,
-            attempts,
-            successes,
-            success_rate: if attempts == 0 {
-                0.0
-            } else {
-                successes as f64 / attempts as f64
-            },
+        let seen = Seen {
+            free_count,
+            fit,
+            delay: d,
+            tau,
         };
+        let attack = measured(instance, k_len, i, v, &deps, fraction, seen, est);
         if best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
             best = Some((free_count, fit, per_node.len()));
         }

@@ -922,8 +922,8 @@ mod tests {
         assert_closed_and_taboo_free(&t);
     }
 
-    #[test]
-    fn a_ring_walk_goes_round_once() {
+    /// A ring of six nodes 300 m from the centre, two UAVs on opposite sides.
+    fn ring6() -> Problem {
         let xy: Vec<(f64, f64)> = (0..6)
             .map(|i| {
                 let a = i as f64 * std::f64::consts::TAU / 6.0;
@@ -931,7 +931,12 @@ mod tests {
             })
             .collect();
         let edges: Vec<(usize, usize)> = (0..6).map(|i| (i, (i + 1) % 6)).collect();
-        let p = problem(&edges, &xy, vec![0, 3]);
+        problem(&edges, &xy, vec![0, 3])
+    }
+
+    #[test]
+    fn a_ring_walk_goes_round_once() {
+        let p = ring6();
         let t = Tour::new(&p);
         assert_closed_and_taboo_free(&t);
         assert_eq!(t.walk.len(), 6);
@@ -943,14 +948,7 @@ mod tests {
 
     #[test]
     fn rocking_walks_turn_back_keep_every_period_and_are_not_periodic() {
-        let xy: Vec<(f64, f64)> = (0..6)
-            .map(|i| {
-                let a = i as f64 * std::f64::consts::TAU / 6.0;
-                (300.0 * a.cos(), 300.0 * a.sin())
-            })
-            .collect();
-        let edges: Vec<(usize, usize)> = (0..6).map(|i| (i, (i + 1) % 6)).collect();
-        let p = problem(&edges, &xy, vec![0, 3]);
+        let p = ring6();
         let mut b = crate::rules::Builder::new(&p);
         let mut rng = crate::rng::stream(1, 0, 0);
         // Round and round: every period but the first is the same.
