@@ -432,6 +432,20 @@ struct Found {
     entropies: Vec<f64>,
 }
 
+impl Found {
+    /// The construction `b` has just made, with its costs.
+    fn of(b: &Builder, costs: Costs) -> Self {
+        Found {
+            log: b.log().to_vec(),
+            paths: b.flat_paths().to_vec(),
+            costs,
+            stats: b.stats(),
+            soft: soft_min(b.entropies()),
+            entropies: b.entropies().to_vec(),
+        }
+    }
+}
+
 /// A smooth companion of the minimum entropy, Σ_i exp(-4 H_i): J moves in steps (one more
 /// distinct period at the worst node), so among plans the ranking cannot tell apart the
 /// search prefers those whose low-entropy nodes are fewer and higher.
@@ -618,14 +632,7 @@ impl Planner for OmacoLs {
             let costs =
                 scratch.build_replay(problem, &mut aim, false, &mut rng, &log, u32::MAX, None);
             history.constructions += 1;
-            Some(Found {
-                log: scratch.log().to_vec(),
-                paths: scratch.flat_paths().to_vec(),
-                costs,
-                stats: scratch.stats(),
-                soft: soft_min(scratch.entropies()),
-                entropies: scratch.entropies().to_vec(),
-            })
+            Some(Found::of(&scratch, costs))
         };
         // 1. Seeds: the cheap planners, then a short colony run (a tenth of the effort).
         for name in SEED_PLANNERS {
@@ -658,18 +665,7 @@ impl Planner for OmacoLs {
                 if cycle.is_some() && costs.j1 > 0.0 {
                     return;
                 }
-                offer(
-                    &mut best,
-                    &mut most_punctual,
-                    Found {
-                        log: b.log().to_vec(),
-                        paths: b.flat_paths().to_vec(),
-                        costs,
-                        stats: b.stats(),
-                        soft: soft_min(b.entropies()),
-                        entropies: b.entropies().to_vec(),
-                    },
-                );
+                offer(&mut best, &mut most_punctual, Found::of(b, costs));
             },
         );
         let colony_effort = (self.effort * 3 / 10).max(1);
@@ -794,17 +790,7 @@ impl Planner for OmacoLs {
                     pick_punctual = Some((z, me.2));
                 }
             }
-            let found = |(p, soft): (usize, f64)| {
-                let s = &slots[p];
-                Found {
-                    log: s.builder.log().to_vec(),
-                    paths: s.builder.flat_paths().to_vec(),
-                    costs: s.costs,
-                    stats: s.builder.stats(),
-                    soft,
-                    entropies: s.builder.entropies().to_vec(),
-                }
-            };
+            let found = |(p, _): (usize, f64)| Found::of(&slots[p].builder, slots[p].costs);
             if let Some(p) = pick_punctual {
                 most_punctual = Some(found(p));
             }
