@@ -16,18 +16,22 @@
 //!    policy; the search starts from the best of them, so it never ends worse than any.
 //! 3. Improvement: each round rebuilds, in parallel, `batch` candidates from the incumbent:
 //!    the incumbent's decisions are replayed up to a random step ([`Builder::build_replay`]);
-//!    from there one UAV (four times in five) or the whole fleet flies on by a fresh policy
-//!    while the others keep their logged moves as long as the rules allow. The policy is,
-//!    half the time each, the target policy with freshly drawn weights or OMACO's
-//!    transition rule with the pheromone the seed run left. The best candidate (by the one
-//!    ranking, [`crate::better`]) replaces the incumbent when it ranks above it. While the
-//!    incumbent misses a period, half of the re-routes start inside one of its overdue
-//!    gaps (once it meets every period, just before a visit of its node of least entropy,
-//!    re-routing the UAV that made it), and the odd candidates rebuild a second incumbent instead: the most punctual
-//!    plan found (clean, then lowest J1, then the ranking). The J ranking alone drifts
-//!    towards entropy at a small overdue; the second incumbent keeps a line of plans that
-//!    meet every period and improves their entropy. What is returned is the best plan by
-//!    the one ranking, whichever line found it.
+//!    from there one UAV leaves its route while the others keep their logged moves as long
+//!    as the rules allow. Nine re-routes in ten are small ([`Rejoin`]): the UAV takes one to
+//!    three other decisions (or flies to one node that needs a visit), then flies back to
+//!    the visit of its old route ahead whose time it best keeps and follows the route from
+//!    there. The others fly the whole suffix afresh, half the time by the target policy
+//!    with freshly drawn weights, half by OMACO's transition rule with the pheromone the
+//!    seed run left. The best candidate (by the one ranking, [`crate::better`]) replaces
+//!    the incumbent when it ranks above it. While the incumbent misses a period, half of
+//!    the re-routes start inside one of its overdue gaps, and a small re-route there flies
+//!    to that gap's node half the time; once it meets every period, they start just before
+//!    a visit of its node of least entropy, re-routing the UAV that made it. While the
+//!    incumbent misses a period, three candidates in four rebuild a second incumbent
+//!    instead: the most punctual plan found (clean, then lowest J1, then the ranking). The
+//!    J ranking alone drifts towards entropy at a small overdue; the second incumbent keeps
+//!    a line of plans that meet every period and improves their entropy. What is returned
+//!    is the best plan by the one ranking, whichever line found it.
 //!
 //! Same seed, same plan on any number of threads: candidate z of round r draws from
 //! stream (seed, r, z), and the round is reduced in candidate order.
@@ -376,6 +380,240 @@ impl Policy for Aim<'_> {
     }
 }
 
+/// The task nodes each UAV of a plan stands on, in order, with the 0-based step: the
+/// route a [`Rejoin`] re-route leaves and comes back to.
+#[derive(Debug, Default)]
+struct Routes {
+    /// Per UAV, its `(step, node)` visits of task nodes, one range of `visits` each.
+    offsets: Vec<usize>,
+    visits: Vec<(u32, u32)>,
+}
+
+impl Routes {
+    fn of(&mut self, problem: &Problem, paths: &[u32]) {
+        let k = problem.instance.horizon.max(1);
+        self.offsets.clear();
+        self.visits.clear();
+        self.offsets.push(0);
+        for path in paths.chunks(k) {
+            for (t, &v) in path.iter().enumerate() {
+                if problem.graph.is_task(v) {
+                    self.visits.push((t as u32, v));
+                }
+            }
+            self.offsets.push(self.visits.len());
+        }
+    }
+
+    fn of_uav(&self, m: usize) -> &[(u32, u32)] {
+        self.offsets
+            .get(m..m + 2)
+            .map_or(&[][..], |o| &self.visits[o[0]..o[1]])
+    }
+}
+
+/// Share of the re-routes of an incumbent that are small ([`Rejoin`]).
+const REJOIN_SHARE: f64 = 0.9;
+
+/// Most decisions a [`Rejoin`] detour takes before it flies back to the old route.
+const MAX_DETOUR: u32 = 3;
+
+/// Rejoin points a re-route considers: the next task nodes of the old route.
+const REJOIN_AHEAD: usize = 8;
+
+/// What a UAV does under [`Rejoin`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Leg {
+    /// Not yet asked: the first decision decides.
+    Unset,
+    /// Leaving the old route for this many more decisions.
+    Detour(u32),
+    /// Flying to task node `i` first.
+    Via(u32),
+    /// Flying to the old route's visit `q` (index into the UAV's route).
+    To(usize),
+    /// On the old route at visit `q`.
+    On(usize),
+}
+
+/// A small re-route: the re-routed UAV leaves its old route at the cut for a few decisions
+/// (the target policy, its old arc excluded at the first), then flies back to the visit of
+/// the old route ahead whose time it best keeps, and follows the route from there, late or
+/// early by what the detour changed. Any other UAV that the rules push off its logged
+/// moves comes back the same way. A suffix flown afresh changes every later visit of the
+/// UAV; this changes a few, which is what mending one overdue gap, or one node's entropy,
+/// without breaking the rest takes.
+struct Rejoin<'a, 'b> {
+    aim: &'b mut Aim<'a>,
+    routes: &'b Routes,
+    targets: &'a Targets,
+    uav: usize,
+    /// The step from which `uav` leaves its route.
+    cut: u32,
+    /// A task node the detour flies to first (`NONE`: none): one more visit of it splits
+    /// its overdue gap, or adds a period to the node of least entropy.
+    via: u32,
+    /// Decisions of the detour; 0 once it has begun.
+    detour: u32,
+    leg: Vec<Leg>,
+}
+
+impl Rejoin<'_, '_> {
+    /// The steps of a shortest path from `from` to `to` (0 for itself), if within the ball.
+    fn steps(&self, from: u32, to: u32) -> Option<u32> {
+        if from == to {
+            return Some(0);
+        }
+        self.targets
+            .range(from)
+            .find(|&e| self.targets.node[e] == to)
+            .map(|e| self.targets.steps[e])
+    }
+
+    /// The local arc of the first hop from `from` towards `to`.
+    fn hop(&self, from: u32, to: u32) -> Option<u32> {
+        self.targets
+            .range(from)
+            .find(|&e| self.targets.node[e] == to)
+            .map(|e| self.targets.hop[e])
+    }
+
+    /// The visit of `route` from `p0` on (the next few) whose time is best kept when flown
+    /// to from `from` at `step`.
+    fn rejoin_point(&self, route: &[(u32, u32)], p0: usize, from: u32, step: u32) -> Option<usize> {
+        let end = route.len().min(p0 + REJOIN_AHEAD);
+        (p0..end)
+            .filter_map(|q| {
+                let (t, v) = route[q];
+                let s = self.steps(from, v)?;
+                Some(((step + s).abs_diff(t), q))
+            })
+            .min()
+            .map(|(_, q)| q)
+    }
+
+    /// The leg of `d.uav` at this decision, moved on for where it now stands.
+    fn leg_now(&mut self, d: &Decision<'_>) -> Leg {
+        let m = d.uav;
+        let route = self.routes.of_uav(m);
+        let mut leg = self.leg[m];
+        // The policy is asked at replayed decisions too: every UAV keeps track of its old
+        // route until the re-routed one leaves it at the cut.
+        if m == self.uav && self.detour > 0 && d.step >= self.cut {
+            leg = if self.via != NONE && self.via != d.from && self.hop(d.from, self.via).is_some()
+            {
+                self.detour = 0;
+                Leg::Via(self.via)
+            } else {
+                Leg::Detour(self.detour)
+            };
+        }
+        if let Leg::Via(i) = leg {
+            if d.from == i || self.hop(d.from, i).is_none() {
+                leg = Leg::To(route.partition_point(|&(t, _)| t <= d.step));
+            }
+        } else if leg == Leg::Unset {
+            leg = Leg::To(route.partition_point(|&(t, _)| t < d.step));
+        }
+        // On the route only while standing on its visit; pushed off, it flies back.
+        if let Leg::On(q) = leg {
+            if route.get(q).is_none_or(|&(_, v)| v != d.from) {
+                leg = Leg::To(q);
+            }
+        }
+        if let Leg::To(q) = leg {
+            if route.get(q).is_some_and(|&(_, v)| v == d.from) {
+                leg = Leg::On(q);
+            } else {
+                leg = match self.rejoin_point(route, q, d.from, d.step) {
+                    Some(r) if route[r].1 == d.from => Leg::On(r),
+                    Some(r) => Leg::To(r),
+                    None => Leg::Detour(0),
+                };
+            }
+        }
+        self.leg[m] = leg;
+        leg
+    }
+}
+
+impl Policy for Rejoin<'_, '_> {
+    fn selection(&self) -> Selection {
+        Selection::Max
+    }
+
+    fn score(&mut self, d: &Decision<'_>, _arc_index: usize, arc: &Arc) -> f64 {
+        d.waiting(arc.to) / self.aim.periods[arc.to as usize] / arc.segments as f64
+    }
+
+    fn score_all(&mut self, d: &Decision<'_>, base: usize, arcs: &[Arc], out: &mut [f64]) {
+        let m = d.uav;
+        let route = self.routes.of_uav(m);
+        let want = match self.leg_now(d) {
+            Leg::On(q) => route
+                .get(q + 1)
+                .and_then(|&(_, v)| arcs.iter().position(|a| a.to == v))
+                .map(|l| l as u32),
+            Leg::To(q) => self.hop(d.from, route[q].1),
+            Leg::Via(i) => self.hop(d.from, i),
+            Leg::Detour(left) => {
+                self.aim.score_all(d, base, arcs, out);
+                if m == self.uav && left == self.detour {
+                    self.detour = 0;
+                    // The first decision of the detour leaves the old route.
+                    let old = route
+                        .iter()
+                        .position(|&(t, _)| t > d.step)
+                        .map(|q| route[q].1);
+                    if arcs.len() > 1 {
+                        for (o, a) in out.iter_mut().zip(arcs) {
+                            *o = if Some(a.to) == old { 0.0 } else { o.max(1e-12) };
+                        }
+                    }
+                }
+                self.leg[m] = if left <= 1 {
+                    // Back to the old route: its visits after this step.
+                    Leg::To(route.partition_point(|&(t, _)| t <= d.step))
+                } else {
+                    Leg::Detour(left - 1)
+                };
+                return;
+            }
+            Leg::Unset => None,
+        };
+        for (l, (o, a)) in out.iter_mut().zip(arcs).enumerate() {
+            let u = d.waiting(a.to) / self.aim.periods[a.to as usize] / a.segments as f64;
+            *o = if Some(l as u32) == want {
+                1e12
+            } else {
+                u.min(1e9)
+            };
+        }
+    }
+
+    fn chosen(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) {
+        self.aim.chosen(d, arc_index, arc);
+        if let Some(Leg::On(q)) = self.leg.get(d.uav).copied() {
+            let next = self.routes.of_uav(d.uav).get(q + 1).map(|&(_, v)| v);
+            self.leg[d.uav] = if next == Some(arc.to) {
+                Leg::On(q + 1)
+            } else {
+                Leg::To(q + 1)
+            };
+        }
+    }
+
+    fn taboo(&self) -> bool {
+        false
+    }
+
+    fn reset(&mut self, uavs: usize) {
+        self.aim.reset(uavs);
+        self.leg.clear();
+        self.leg.resize(uavs, Leg::Unset);
+    }
+}
+
 /// The decisions of a plan, as the builder would log them: at every step at which a UAV
 /// stands on a task node before the last step, the arc it flies next. `None` when the plan
 /// is not a walk of whole edges on `problem`'s graph.
@@ -478,9 +716,9 @@ struct Slot<'a> {
     costs: Costs,
 }
 
-/// Where a re-route may mend a plan: `(from, to, uav)`, a cut in `from..to` and the UAV to
-/// re-route (`NONE`: any).
-type Focus = (u32, u32, u32);
+/// Where a re-route may mend a plan: `(from, to, uav, node)`, a cut in `from..to`, the UAV
+/// to re-route (`NONE`: any) and the task node whose period it is about.
+type Focus = (u32, u32, u32, u32);
 
 /// The overdue gaps of a plan (`paths` flat, UAV after UAV): the 0-based steps of two
 /// consecutive visits of a task node, the start k = 1 counting as one for every node,
@@ -497,7 +735,7 @@ fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut
             if problem.graph.is_task(i) {
                 let from = last[i as usize];
                 if (t as u32 - from) as f64 * inst.step_seconds > inst.periods[i as usize] {
-                    out.push((from, t as u32, NONE));
+                    out.push((from, t as u32, NONE, i));
                 }
                 last[i as usize] = t as u32;
             }
@@ -505,9 +743,9 @@ fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut
     }
 }
 
-/// The visits of the task node of least entropy, each as the period before it and the UAV
-/// that made it: re-routing that UAV there changes one of the node's periods, the one
-/// thing that can raise the minimum entropy (J2).
+/// The visits of the task node of least entropy, each as the period before it, the UAV
+/// that made it and the node: re-routing that UAV there changes one of the node's periods,
+/// the one thing that can raise the minimum entropy (J2).
 fn weakest_visits(problem: &Problem, paths: &[u32], entropies: &[f64], out: &mut Vec<Focus>) {
     let inst = &problem.instance;
     let k = inst.horizon;
@@ -521,10 +759,31 @@ fn weakest_visits(problem: &Problem, paths: &[u32], entropies: &[f64], out: &mut
         for (t, &v) in path.iter().enumerate().skip(1) {
             if v == i as u32 {
                 let t = t as u32;
-                out.push((t.saturating_sub(window), t, m as u32));
+                out.push((t.saturating_sub(window), t, m as u32, i as u32));
             }
         }
     }
+}
+
+/// Where a re-route of the incumbent cuts, and which UAV it re-routes (`None`: the whole
+/// fleet's suffix). Half the time, with a `focus`, both come from one of its windows.
+fn cut_of(rng: &mut Rng, k: usize, focus: &[Focus], uavs: usize) -> (u32, Option<usize>, u32) {
+    // Mostly one UAV re-routed from the cut, the others kept; now and then the whole
+    // fleet's suffix.
+    let (cut, uav, node) = if focus.is_empty() || rng.random::<f64>() < 0.5 {
+        (rng.random_range(0..k.max(1) as u32), NONE, NONE)
+    } else {
+        let (from, to, uav, node) = focus[rng.random_range(0..focus.len())];
+        (rng.random_range(from..to.max(from + 1)), uav, node)
+    };
+    let reroute = (rng.random::<f64>() < 0.8).then(|| {
+        if uav == NONE {
+            rng.random_range(0..uavs)
+        } else {
+            uav as usize
+        }
+    });
+    (cut, reroute, node)
 }
 
 /// Flies `policy` from the incumbent's log (or afresh without one). Half the time, with a
@@ -540,24 +799,9 @@ fn candidate<P: Policy + ?Sized>(
     focus: &[Focus],
     uavs: usize,
 ) -> Costs {
-    let k = problem.instance.horizon;
     match incumbent {
         Some(log) => {
-            // Mostly one UAV re-routed from the cut, the others kept; now and then the
-            // whole fleet's suffix.
-            let (cut, uav) = if focus.is_empty() || rng.random::<f64>() < 0.5 {
-                (rng.random_range(0..k.max(1) as u32), NONE)
-            } else {
-                let (from, to, uav) = focus[rng.random_range(0..focus.len())];
-                (rng.random_range(from..to.max(from + 1)), uav)
-            };
-            let reroute = (rng.random::<f64>() < 0.8).then(|| {
-                if uav == NONE {
-                    rng.random_range(0..uavs)
-                } else {
-                    uav as usize
-                }
-            });
+            let (cut, reroute, _) = cut_of(rng, problem.instance.horizon, focus, uavs);
             builder.build_replay(problem, policy, exclusion, rng, log, cut, reroute)
         }
         None => builder.build(problem, policy, exclusion, rng),
@@ -704,11 +948,12 @@ impl Planner for OmacoLs {
                 costs: Costs::combine(0.0, 0.0, 1.0),
             })
             .collect();
-        let (mut gaps, mut last_scratch) = (Vec::new(), Vec::new());
+        let (mut gaps, mut last_scratch, mut weak) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut main_routes, mut second_routes) = (Routes::default(), Routes::default());
         for round in 0..rounds {
             let fresh = round < fresh_rounds;
             let main = best.as_ref().map(|b| &b.log[..]).filter(|_| !fresh);
-            // The odd candidates rebuild the most punctual plan while the best one misses a
+            // Three candidates in four rebuild the most punctual plan while the best one misses a
             // period and the punctual one is clean.
             let second = most_punctual
                 .as_ref()
@@ -727,13 +972,51 @@ impl Planner for OmacoLs {
                     weakest_visits(problem, &b.paths, &b.entropies, &mut gaps);
                 }
             }
+            // The punctual line's re-routes aim at its weakest node: it meets every period
+            // already, so only its entropy can improve.
+            weak.clear();
+            if let (Some(_), Some(p)) = (second, most_punctual.as_ref()) {
+                weakest_visits(problem, &p.paths, &p.entropies, &mut weak);
+                second_routes.of(problem, &p.paths);
+            }
+            if let Some(b) = best.as_ref().filter(|_| main.is_some()) {
+                main_routes.of(problem, &b.paths);
+            }
             slots.par_iter_mut().enumerate().for_each(|(z, s)| {
-                let (incumbent, gaps) = match second {
-                    Some(log) if z % 2 == 1 => (Some(log), &[][..]),
-                    _ => (main, &gaps[..]),
+                let (incumbent, gaps, routes) = match second {
+                    Some(log) if 4 * z < 3 * self.batch => (Some(log), &weak[..], &second_routes),
+                    _ => (main, &gaps[..], &main_routes),
                 };
                 let mut rng = rng::stream(seed, round as u64 + 1, z as u64);
                 s.aim.draw(&mut rng);
+                if let Some(log) = incumbent.filter(|_| rng.random::<f64>() < REJOIN_SHARE) {
+                    let (cut, reroute, node) = cut_of(&mut rng, k, gaps, uavs);
+                    let uav = reroute.unwrap_or_else(|| rng.random_range(0..uavs));
+                    let mut p = Rejoin {
+                        aim: &mut s.aim,
+                        routes,
+                        targets: &targets,
+                        uav,
+                        cut,
+                        via: if rng.random::<f64>() < 0.5 {
+                            node
+                        } else {
+                            NONE
+                        },
+                        detour: rng.random_range(1..=MAX_DETOUR),
+                        leg: Vec::new(),
+                    };
+                    s.costs = s.builder.build_replay(
+                        problem,
+                        &mut p,
+                        false,
+                        &mut rng,
+                        log,
+                        cut,
+                        Some(uav),
+                    );
+                    return;
+                }
                 // Half the candidates go on by the colony's rule with its pheromone (OMACO's
                 // choice among neighbours), half by the target policy.
                 s.costs = match transition.as_ref().filter(|_| rng.random::<f64>() < 0.5) {
@@ -762,22 +1045,17 @@ impl Planner for OmacoLs {
                     ),
                 };
             });
-            let mut pick: Option<(usize, f64)> = None;
+            let mut top: Option<(usize, f64)> = None;
             let mut pick_punctual: Option<(usize, f64)> = None;
             for (z, s) in slots.iter().enumerate() {
                 history.constructions += 1;
                 history.forced_total += s.builder.stats().forced;
                 let stats = s.builder.stats();
                 let me = (&s.costs, &stats, soft_min(s.builder.entropies()));
-                let over_pick = pick.is_none_or(|(p, soft)| {
+                if top.is_none_or(|(p, soft)| {
                     ahead(me, (&slots[p].costs, &slots[p].builder.stats(), soft))
-                });
-                if over_pick
-                    && best
-                        .as_ref()
-                        .is_none_or(|b| ahead(me, (&b.costs, &b.stats, b.soft)))
-                {
-                    pick = Some((z, me.2));
+                }) {
+                    top = Some((z, me.2));
                 }
                 let over = pick_punctual.is_none_or(|(p, soft)| {
                     punctual(me, (&slots[p].costs, &slots[p].builder.stats(), soft))
@@ -794,8 +1072,14 @@ impl Planner for OmacoLs {
             if let Some(p) = pick_punctual {
                 most_punctual = Some(found(p));
             }
-            if let Some(p) = pick {
-                best = Some(found(p));
+            if let Some((p, soft)) = top {
+                let me = (&slots[p].costs, &slots[p].builder.stats(), soft);
+                if best
+                    .as_ref()
+                    .is_none_or(|b| ahead(me, (&b.costs, &b.stats, b.soft)))
+                {
+                    best = Some(found((p, soft)));
+                }
             }
             let best_j = best.as_ref().map_or(f64::INFINITY, |b| b.costs.j);
             history.best_per_iteration.push(best_j);
@@ -854,7 +1138,7 @@ mod tests {
                         let gap = (t - prev) as f64 * inst.step_seconds;
                         let period = inst.periods[i as usize];
                         if gap > period {
-                            expected.push((prev as u32, t as u32, NONE));
+                            expected.push((prev as u32, t as u32, NONE, i));
                             j1 = j1.max((gap - period) / period);
                         }
                         prev = t;
@@ -873,5 +1157,100 @@ mod tests {
             seen_overdue |= !gaps.is_empty();
         }
         assert!(seen_overdue, "the random plans should miss some period");
+    }
+    /// The task nodes of `path` from step `from` on, in order.
+    fn route_after(p: &Problem, path: &[u32], from: usize) -> Vec<u32> {
+        path[from..]
+            .iter()
+            .copied()
+            .filter(|&v| p.graph.is_task(v))
+            .collect()
+    }
+
+    /// The longest run of `a` found contiguous in `b`.
+    fn longest_common_run(a: &[u32], b: &[u32]) -> usize {
+        let mut best = 0;
+        for i in 0..a.len() {
+            for j in 0..b.len() {
+                let l = a[i..]
+                    .iter()
+                    .zip(&b[j..])
+                    .take_while(|(x, y)| x == y)
+                    .count();
+                best = best.max(l);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn a_rejoin_reroute_leaves_the_route_and_comes_back_to_it() {
+        let text = include_str!("../../../../configs/scenarios/paper-complete-10.toml");
+        let p = omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let k = p.instance.horizon;
+        let targets = Targets::new(&p.graph, BALL);
+        let old = with_rollouts("greedy-overdue", 1)
+            .unwrap()
+            .plan(&p, 1, &mut Silent)
+            .unwrap()
+            .plan;
+        let log = log_of_plan(&p, &old).unwrap();
+        let flat = old.paths.concat();
+        let mut routes = Routes::default();
+        routes.of(&p, &flat);
+        let mut builder = Builder::new(&p);
+        let mut aim = Aim::new(&p, &targets);
+        let mut changed = 0;
+        for (trial, cut) in [60u32, 150, 240, 330].into_iter().enumerate() {
+            let uav = trial % p.instance.uav_count();
+            let mut rng = rng::stream(7, trial as u64, 0);
+            aim.draw(&mut rng);
+            let mut policy = Rejoin {
+                aim: &mut aim,
+                routes: &routes,
+                targets: &targets,
+                uav,
+                cut,
+                via: NONE,
+                detour: 1,
+                leg: Vec::new(),
+            };
+            builder.build_replay(&p, &mut policy, false, &mut rng, &log, cut, Some(uav));
+            let new = builder.flat_paths();
+            let cut = cut as usize;
+            // The prefix is the old plan's, exactly.
+            for m in 0..p.instance.uav_count() {
+                assert_eq!(
+                    new[m * k..m * k + cut],
+                    flat[m * k..m * k + cut],
+                    "trial {trial}"
+                );
+            }
+            let (was, now) = (
+                route_after(&p, &flat[uav * k..(uav + 1) * k], cut),
+                route_after(&p, &new[uav * k..(uav + 1) * k], cut),
+            );
+            if was != now {
+                changed += 1;
+            }
+            // Back on the old route after a detour of one decision: most of the old visits
+            // follow in their order (a suffix flown afresh on ten nodes would not).
+            let run = longest_common_run(&was, &now);
+            assert!(
+                2 * run >= was.len(),
+                "trial {trial}: only {run} of {} old visits in order",
+                was.len()
+            );
+            let plan = Plan::new(new.chunks(k).map(<[u32]>::to_vec).collect());
+            let report = omaco_model::check(&p.instance, &plan);
+            assert!(report.is_feasible(), "trial {trial}: {report:?}");
+        }
+        assert!(
+            changed >= 3,
+            "the detour should change the route: {changed} of 4"
+        );
     }
 }
