@@ -86,6 +86,19 @@ fn main() {
     let _ = privacy::privacy(inst, &plan, &no_intruder);
     let rest_s = t.elapsed().as_secs_f64();
     println!("privacy without the intruder {rest_s:.3} s");
+    let t = Instant::now();
+    let threads = rayon::current_num_threads();
+    let est = privacy::metrics_cost(inst, &plan, &privacy::PrivacySettings::default(), threads);
+    println!(
+        "estimate (made in {:.3} s): {:.2} s CPU, {:.2} s on {threads} thread(s), {:.0} MB \
+         ({} intruder nodes, {:.0} following scans)",
+        t.elapsed().as_secs_f64(),
+        est.cpu_seconds,
+        est.seconds(threads),
+        est.bytes / 1e6,
+        est.intruder_nodes,
+        est.following_scans
+    );
     println!(
         "K = {k}, {} UAVs: evaluate + check {eval_s:.3} s, idleness {idle_s:.3} s, privacy \
          {priv_s:.3} s (longest repeat {}, intruder {:?})",

@@ -355,6 +355,136 @@ pub fn privacy(instance: &Instance, plan: &Plan, settings: &PrivacySettings) -> 
     }
 }
 
+/// The work and memory of every metric a plan file carries (costs, checker, idleness,
+/// privacy with `settings`), estimated before doing it: [`metrics_cost`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsCost {
+    /// CPU seconds on one thread of the development machine (release build).
+    pub cpu_seconds: f64,
+    /// Of those, the intruder's, spread over the task nodes (they run in parallel).
+    pub intruder_seconds: f64,
+    /// Task nodes the intruder works on: the most threads its share can use.
+    pub intruder_nodes: usize,
+    /// Peak bytes, on `threads` threads (each intruder thread holds its own buffers).
+    pub bytes: f64,
+    /// The following measure's scans: arrivals × the arrivals before them within L steps
+    /// at the same node (a hostile plan makes this M × L per arrival).
+    pub following_scans: f64,
+}
+
+impl MetricsCost {
+    /// Wall seconds on `threads` threads.
+    pub fn seconds(&self, threads: usize) -> f64 {
+        let width = threads.clamp(1, self.intruder_nodes.max(1)) as f64;
+        self.cpu_seconds - self.intruder_seconds + self.intruder_seconds / width
+    }
+}
+
+/// Nanoseconds per UAV-step of everything linear in the plan (reading the paths, the
+/// checker, the costs, idleness, the task sequences, suffix arrays and entropy sorts),
+/// measured with `examples/metrics_scale.rs` (release; the log factor of the sorts is in
+/// it at K = 10⁶).
+const NS_PER_UAV_STEP: f64 = 40.0;
+/// Nanoseconds per butterfly of the intruder's counts ([`Count::cheapest`]'s unit).
+const NS_PER_BUTTERFLY: f64 = 0.8;
+/// Nanoseconds per step of the following measure's backward scan.
+const NS_PER_FOLLOW_SCAN: f64 = 2.0;
+
+/// Estimates the work of [`crate::evaluate`], [`crate::check`],
+/// [`crate::idleness::idleness`] and [`privacy`] on `plan` before doing any of them: from
+/// K, M, N and the visits, in O(K·M + V log V) for V visits. The intruder's part is its own
+/// cost rule applied node by node (the very choice [`privacy`] makes), so a plan whose
+/// counts need an FFT at every node is priced as such; the following measure's part counts
+/// the scans it will make. Within a factor of 2 on the machine it was measured on.
+pub fn metrics_cost(
+    instance: &Instance,
+    plan: &Plan,
+    settings: &PrivacySettings,
+    threads: usize,
+) -> MetricsCost {
+    let n = instance.task_count;
+    let k_len = instance.horizon;
+    let uav_steps: f64 = plan.paths.iter().map(|p| p.len().min(k_len) as f64).sum();
+    let half = k_len / 2;
+    let size = (2 * half + 2).next_power_of_two();
+    let visits = visit_steps(n, plan, k_len);
+    let log = |x: usize| f64::from(usize::BITS - x.leading_zeros());
+    let mut butterflies = 0.0;
+    let mut nodes = 0;
+    let mut peak_node_bytes: f64 = 0.0;
+    let mut any_fft = false;
+    for (i, v) in visits.iter().enumerate() {
+        let Some((deps, _, todo)) =
+            node_todo(instance, i, v, k_len, &settings.tau_fractions, None, size)
+        else {
+            continue;
+        };
+        nodes += 1;
+        let fft = todo.iter().any(|t| t.count == Count::Fft);
+        any_fft |= fft;
+        // The departure spectrum, then each way's own cost; the second-half measure is a
+        // binary search per departure and fraction.
+        butterflies += if fft { (size as f64) * log(size) } else { 0.0 };
+        butterflies += todo.iter().map(|t| t.cost as f64).sum::<f64>();
+        butterflies += (todo.len() * deps.len()) as f64 * log(v.len());
+        let dense = todo.len() as f64 * 8.0 * (half as f64 + 2.0);
+        let events: f64 = todo
+            .iter()
+            .filter(|t| t.count == Count::Events)
+            .map(|t| 16.0 * (t.cost as f64 / (2.0 * log(t.cost.max(2)))))
+            .sum();
+        peak_node_bytes = peak_node_bytes.max(dense + events);
+    }
+    let width = threads.clamp(1, nodes.max(1)) as f64;
+    // Per thread: its buffers (three of S complex numbers) when some node needs an FFT,
+    // and one node's counts; once: the plan of the transform (about S complex numbers).
+    let fft_bytes = if any_fft {
+        width * 48.0 * size as f64 + 16.0 * size as f64
+    } else {
+        0.0
+    };
+    let following_scans = follow_scans(n, plan, k_len, settings.follow_lag);
+    let intruder_seconds = butterflies * NS_PER_BUTTERFLY * 1e-9;
+    let cpu_seconds = uav_steps * NS_PER_UAV_STEP * 1e-9
+        + following_scans * NS_PER_FOLLOW_SCAN * 1e-9
+        + intruder_seconds;
+    // The paths and their task sequences and visits, the suffix arrays (a few words per
+    // arrival), the plan file's own text and tree are the caller's.
+    let bytes = uav_steps * 64.0 + width * peak_node_bytes + fft_bytes;
+    MetricsCost {
+        cpu_seconds,
+        intruder_seconds,
+        intruder_nodes: nodes,
+        bytes,
+        following_scans,
+    }
+}
+
+/// The steps [`following`] will scan: per arrival, the arrivals at its node in the L steps
+/// before it (a two-pointer count over each node's arrivals in step order).
+fn follow_scans(task_count: usize, plan: &Plan, k_len: usize, lag: usize) -> f64 {
+    let mut at: Vec<Vec<usize>> = vec![Vec::new(); task_count];
+    for p in &plan.paths {
+        let seq = task_sequence(task_count, &p[..p.len().min(k_len)]);
+        for w in seq.windows(2) {
+            at[w[1].node as usize].push(w[1].step);
+        }
+    }
+    let mut scans = 0.0;
+    for list in &mut at {
+        list.sort_unstable();
+        let mut lo = 0;
+        for (p, &step) in list.iter().enumerate() {
+            while list[lo] + lag < step {
+                lo += 1;
+            }
+            // The scan walks back from p - 1 to the first entry past the lag, one more.
+            scans += (p - lo + 1) as f64;
+        }
+    }
+    scans
+}
+
 /// Suffix array of `s` by prefix doubling with counting sorts: O(n log n).
 fn suffix_array(s: &[u32]) -> Vec<usize> {
     let n = s.len();
@@ -477,23 +607,57 @@ fn conditional_entropy(s: &[u32], h: usize) -> (f64, usize) {
         return (0.0, 0);
     }
     let total = s.len() - h;
+    if h < 4 {
+        // Up to four entries pack into one u128, most significant first: sorting the keys
+        // orders the windows as the slices would (the same groups in the same order, so
+        // the same sum), without a slice comparison per step of the sort.
+        let mut keys: Vec<u128> = (0..total)
+            .map(|a| {
+                s[a..=a + h]
+                    .iter()
+                    .fold(0u128, |k, &x| (k << 32) | u128::from(x))
+            })
+            .collect();
+        keys.sort_unstable();
+        return (
+            entropy_of_sorted(
+                total,
+                |p, q| keys[p] >> 32 == keys[q] >> 32,
+                |p, q| keys[p] == keys[q],
+            ),
+            total,
+        );
+    }
     let mut idx: Vec<usize> = (0..total).collect();
     idx.sort_unstable_by(|&a, &b| s[a..=a + h].cmp(&s[b..=b + h]).then(a.cmp(&b)));
+    let value = entropy_of_sorted(
+        total,
+        |p, q| s[idx[p]..idx[p] + h] == s[idx[q]..idx[q] + h],
+        |p, q| s[idx[p]..=idx[p] + h] == s[idx[q]..=idx[q] + h],
+    );
+    (value, total)
+}
+
+/// The plug-in conditional entropy of `total` windows in sorted order, `same_context` and
+/// `same_window` comparing two of them by position.
+fn entropy_of_sorted(
+    total: usize,
+    same_context: impl Fn(usize, usize) -> bool,
+    same_window: impl Fn(usize, usize) -> bool,
+) -> f64 {
     let nf = total as f64;
     let mut value = 0.0;
     let mut g = 0;
     while g < total {
-        let ctx = &s[idx[g]..idx[g] + h];
         let mut g_end = g;
-        while g_end < total && &s[idx[g_end]..idx[g_end] + h] == ctx {
+        while g_end < total && same_context(g_end, g) {
             g_end += 1;
         }
         let n_ctx = (g_end - g) as f64;
         let mut f = g;
         while f < g_end {
-            let gram = &s[idx[f]..=idx[f] + h];
             let mut f_end = f;
-            while f_end < g_end && &s[idx[f_end]..=idx[f_end] + h] == gram {
+            while f_end < g_end && same_window(f_end, f) {
                 f_end += 1;
             }
             let cnt = (f_end - f) as f64;
@@ -502,7 +666,7 @@ fn conditional_entropy(s: &[u32], h: usize) -> (f64, usize) {
         }
         g = g_end;
     }
-    (value.max(0.0), total)
+    value.max(0.0)
 }
 
 /// The following measure over all UAVs' task sequences.
@@ -629,8 +793,9 @@ enum Count {
 }
 
 impl Count {
-    /// The cheapest way for `pairs` pairs and `departures` departures.
-    fn cheapest(pairs: usize, departures: usize, half: usize, size: usize) -> Count {
+    /// The cheapest way for `pairs` pairs and `departures` departures, and its cost in
+    /// butterflies (the unit of [`metrics_cost`]).
+    fn cheapest(pairs: usize, departures: usize, half: usize, size: usize) -> (Count, usize) {
         let events = 2 * pairs + departures + 1;
         let log = |n: usize| (usize::BITS - n.leading_zeros()) as usize;
         // Weights measured with `examples/metrics_scale.rs` (release): a pair of the walk
@@ -640,11 +805,11 @@ impl Count {
         let walk_cost = pairs.saturating_mul(5).saturating_add(half);
         let fft_cost = size * log(size);
         if events_cost <= walk_cost && events_cost <= fft_cost {
-            Count::Events
+            (Count::Events, events_cost)
         } else if walk_cost <= fft_cost {
-            Count::Walk
+            (Count::Walk, walk_cost)
         } else {
-            Count::Fft
+            (Count::Fft, fft_cost)
         }
     }
 }
@@ -656,6 +821,8 @@ struct NodeTau {
     /// (first window start, last window start) of each first-half gap long enough.
     gaps: Vec<(usize, usize)>,
     count: Count,
+    /// Of `count`, in butterflies.
+    cost: usize,
 }
 
 #[cfg(test)]
@@ -693,15 +860,20 @@ fn intruders(
     // Nodes are independent: each is attacked on its own threads (with its own FFT plans),
     // and the results are gathered in node order, so the figures do not depend on the
     // number of threads.
+    // One FFT plan per call, made the first time a node needs it and shared by the
+    // threads (planning a 2^20-point transform costs about as much as running it), and
+    // one set of buffers per thread at work, returned to the pool after each node.
+    let plan = std::sync::OnceLock::new();
+    let pool = std::sync::Mutex::new(Vec::new());
+    let shared = Shared {
+        size: (2 * half + 2).next_power_of_two(),
+        plan: &plan,
+        pool: &pool,
+    };
     let attacks: Vec<Vec<(usize, Attack, usize, usize)>> = visits
         .par_iter()
         .enumerate()
-        .map_init(
-            || None::<Transforms>,
-            |transforms, (i, v)| {
-                node_attacks(instance, i, v, k_len, fractions, est, force, transforms)
-            },
-        )
+        .map(|(i, v)| node_attacks(instance, i, v, k_len, fractions, est, force, &shared))
         .collect();
     for list in attacks {
         for (f, attack, free_count, fit) in list {
@@ -732,6 +904,64 @@ fn intruders(
         .collect()
 }
 
+/// Task node `i`'s departures, its first-half ones, and what is to be counted for each
+/// fraction it can be attacked at, with the way of counting and its cost; `None` when it
+/// has no first-half departure. `size` is the FFT size of the call.
+#[allow(clippy::type_complexity)]
+fn node_todo(
+    instance: &Instance,
+    i: usize,
+    v: &[usize],
+    k_len: usize,
+    fractions: &[f64],
+    force: Option<Count>,
+    size: usize,
+) -> Option<(Vec<usize>, Vec<usize>, Vec<NodeTau>)> {
+    let c = instance.step_seconds;
+    let half = k_len / 2;
+    let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
+    let deps = departures(v, k_len);
+    let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
+    if first_deps.is_empty() {
+        return None;
+    }
+    let first_end = v.partition_point(|&x| x < half);
+    let mut todo: Vec<NodeTau> = Vec::new();
+    for (f, &fraction) in fractions.iter().enumerate() {
+        let Some(tau) = tau_steps(fraction, period, c) else {
+            continue;
+        };
+        if tau + 1 > half {
+            continue; // no window of a first-half departure fits in the first half
+        }
+        // The gaps after first-half visits long enough for a window, with the range
+        // of window starts they hold: (first, last).
+        let mut gaps: Vec<(usize, usize)> = Vec::new();
+        for u in 0..first_end {
+            let b = if u + 1 < first_end { v[u + 1] } else { half };
+            if b >= v[u] + 1 + tau {
+                gaps.push((v[u] + 1, b - tau));
+            }
+        }
+        // A window start after a departure a lies in a gap that begins at or after
+        // a (a is itself a visit), so each departure pairs with the gaps from its own.
+        let pairs: usize = first_deps
+            .iter()
+            .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 <= a))
+            .sum();
+        let (cheapest, cost) = Count::cheapest(pairs, first_deps.len(), half, size);
+        let count = force.unwrap_or(cheapest);
+        todo.push(NodeTau {
+            fraction: f,
+            tau,
+            gaps,
+            count,
+            cost,
+        });
+    }
+    Some((deps, first_deps, todo))
+}
+
 /// The intruder's attacks on task node `i` (visit steps `v`), one per fraction it can
 /// attack: (fraction index, attack, free windows, samples).
 #[allow(clippy::too_many_arguments)]
@@ -743,64 +973,40 @@ fn node_attacks(
     fractions: &[f64],
     est: Estimate,
     force: Option<Count>,
-    transforms: &mut Option<Transforms>,
+    shared: &Shared<'_>,
 ) -> Vec<(usize, Attack, usize, usize)> {
-    let c = instance.step_seconds;
     let half = k_len / 2;
-    let size = (2 * half + 2).next_power_of_two();
     let mut out = Vec::new();
     {
-        let period = instance.periods.get(i).copied().unwrap_or(f64::NAN);
-        let deps = departures(v, k_len);
-        let first_deps: Vec<usize> = deps.iter().copied().filter(|&a| a < half).collect();
-        if first_deps.is_empty() {
+        let Some((deps, first_deps, todo)) =
+            node_todo(instance, i, v, k_len, fractions, force, shared.size)
+        else {
             return out;
-        }
+        };
         let first_end = v.partition_point(|&x| x < half);
-        let mut todo: Vec<NodeTau> = Vec::new();
-        for (f, &fraction) in fractions.iter().enumerate() {
-            let Some(tau) = tau_steps(fraction, period, c) else {
-                continue;
-            };
-            if tau + 1 > half {
-                continue; // no window of a first-half departure fits in the first half
-            }
-            // The gaps after first-half visits long enough for a window, with the range
-            // of window starts they hold: (first, last).
-            let mut gaps: Vec<(usize, usize)> = Vec::new();
-            for u in 0..first_end {
-                let b = if u + 1 < first_end { v[u + 1] } else { half };
-                if b >= v[u] + 1 + tau {
-                    gaps.push((v[u] + 1, b - tau));
-                }
-            }
-            // A window start after a departure a lies in a gap that begins at or after
-            // a (a is itself a visit), so each departure pairs with the gaps from its own.
-            let pairs: usize = first_deps
-                .iter()
-                .map(|&a| gaps.len() - gaps.partition_point(|g| g.0 <= a))
-                .sum();
-            let count = force.unwrap_or(Count::cheapest(pairs, first_deps.len(), half, size));
-            todo.push(NodeTau {
-                fraction: f,
-                tau,
-                gaps,
-                count,
-            });
-        }
         // free[t][d] for the fractions counted densely (Walk, Fft); `None` for Events.
         let mut dense: Vec<Option<Vec<usize>>> = todo.iter().map(|_| None).collect();
         let fft_of: Vec<usize> = (0..todo.len())
             .filter(|&t| todo[t].count == Count::Fft)
             .collect();
         if !fft_of.is_empty() {
+            let forward = shared
+                .plan
+                .get_or_init(|| rustfft::FftPlanner::<f64>::new().plan_fft_forward(shared.size));
+            let taken = shared.pool.lock().ok().and_then(|mut p| p.pop());
+            let mut buffers = taken.unwrap_or_else(|| Buffers::new(forward.as_ref()));
             let spectra = correlate_windows(
-                transforms.get_or_insert_with(|| Transforms::new(size)),
+                forward.as_ref(),
+                &mut buffers,
+                &v[..first_end],
                 &first_deps,
                 &todo,
                 &fft_of,
                 half,
             );
+            if let Ok(mut p) = shared.pool.lock() {
+                p.push(buffers);
+            }
             for (t, counts) in fft_of.iter().zip(spectra) {
                 dense[*t] = Some(counts.unwrap_or_else(|| walk(&first_deps, &todo[*t], half)));
             }
@@ -1008,28 +1214,26 @@ fn scan_events(
 
 use rustfft::num_complex::Complex;
 
-/// The transforms of one size and their buffers, made once per [`intruders`] call and
-/// only when some count needs them (16 bytes per point each).
-struct Transforms {
-    forward: std::sync::Arc<dyn rustfft::Fft<f64>>,
-    inverse: std::sync::Arc<dyn rustfft::Fft<f64>>,
+/// What the nodes of one [`intruders`] call share: the transform size, its plan (made
+/// by the first node that needs it) and the pool of buffers.
+struct Shared<'a> {
+    size: usize,
+    plan: &'a std::sync::OnceLock<std::sync::Arc<dyn rustfft::Fft<f64>>>,
+    pool: &'a std::sync::Mutex<Vec<Buffers>>,
+}
+
+/// The buffers of one thread's correlations (16 bytes per point each).
+struct Buffers {
     scratch: Vec<Complex<f64>>,
     dep: Vec<Complex<f64>>,
     buf: Vec<Complex<f64>>,
 }
 
-impl Transforms {
-    fn new(size: usize) -> Transforms {
-        let mut planner = rustfft::FftPlanner::<f64>::new();
-        let forward = planner.plan_fft_forward(size);
-        let inverse = planner.plan_fft_inverse(size);
-        let scratch = forward
-            .get_inplace_scratch_len()
-            .max(inverse.get_inplace_scratch_len());
-        Transforms {
-            forward,
-            inverse,
-            scratch: vec![Complex::default(); scratch],
+impl Buffers {
+    fn new(forward: &dyn rustfft::Fft<f64>) -> Buffers {
+        let size = forward.len();
+        Buffers {
+            scratch: vec![Complex::default(); forward.get_inplace_scratch_len()],
             dep: vec![Complex::default(); size],
             buf: vec![Complex::default(); size],
         }
@@ -1049,19 +1253,15 @@ impl Transforms {
 /// integer; a count that comes out further than 0.25 from one is `None`, and is then
 /// walked instead.
 fn correlate_windows(
-    fft: &mut Transforms,
+    forward: &dyn rustfft::Fft<f64>,
+    buffers: &mut Buffers,
+    first_visits: &[usize],
     first_deps: &[usize],
     todo: &[NodeTau],
     which: &[usize],
     half: usize,
 ) -> Vec<Option<Vec<usize>>> {
-    let Transforms {
-        forward,
-        inverse,
-        scratch,
-        dep,
-        buf,
-    } = fft;
+    let Buffers { scratch, dep, buf } = buffers;
     let size = buf.len();
     dep.iter_mut().for_each(|z| *z = Complex::default());
     for &a in first_deps {
@@ -1086,42 +1286,67 @@ fn correlate_windows(
     let n = size as f64;
     for pair in channels.chunks(2) {
         buf.iter_mut().for_each(|z| *z = Complex::default());
-        for (part, channel) in pair.iter().enumerate() {
-            let mut weight = 1.0;
-            for &t in channel.iter() {
-                for &(lo, hi) in &todo[t].gaps {
-                    for z in &mut buf[lo..=hi] {
-                        if part == 0 {
-                            z.re += weight;
-                        } else {
-                            z.im += weight;
-                        }
+        // (tau, digit weight) of each fraction of the two channels.
+        let digits_of = |part: usize| -> Vec<(usize, f64)> {
+            pair.get(part).map_or(Vec::new(), |channel| {
+                (0..channel.len())
+                    .map(|g| (todo[channel[g]].tau, base.powi(g as i32)))
+                    .collect()
+            })
+        };
+        let (re, im) = (digits_of(0), digits_of(1));
+        // One pass over the first half: a step s between two visits (past the first) is a
+        // window start of a fraction when its next visit, or H, is at least tau away, as
+        // the gaps' ranges [v + 1, b - tau] say.
+        for (u, &at) in first_visits.iter().enumerate() {
+            let b = first_visits.get(u + 1).copied().unwrap_or(half);
+            for (z, s) in buf[at + 1..b].iter_mut().zip(at + 1..) {
+                let room = b - s;
+                for &(tau, w) in &re {
+                    if room >= tau {
+                        z.re += w;
                     }
                 }
-                weight *= base;
+                for &(tau, w) in &im {
+                    if room >= tau {
+                        z.im += w;
+                    }
+                }
             }
         }
         forward.process_with_scratch(buf, scratch);
+        // The inverse by the forward plan: ifft(Z conj(D)) = conj(fft(conj(Z) D)) / S, so
+        // one plan serves (its twiddles are half the planning); the real part is read as
+        // it is, the imaginary one negated.
         for (z, d) in buf.iter_mut().zip(dep.iter()) {
-            *z *= d.conj();
+            *z = z.conj() * d;
         }
-        inverse.process_with_scratch(buf, scratch);
-        for (part, channel) in pair.iter().enumerate() {
-            let mut counts: Vec<Vec<usize>> = vec![Vec::with_capacity(half + 1); channel.len()];
-            let mut exact = true;
-            // Lags past the last window start hold 0, read like the others (size > 2H).
-            for z in &buf[..=half] {
-                let x = if part == 0 { z.re } else { z.im } / n;
-                let r = x.round();
-                exact &= (x - r).abs() < 0.25 && r >= 0.0;
-                let mut packed = r.max(0.0) as u64;
-                for c in counts.iter_mut() {
-                    c.push((packed % base as u64) as usize);
-                    packed /= base as u64;
+        forward.process_with_scratch(buf, scratch);
+        let (shift, mask) = (base.log2() as u32, base as u64 - 1);
+        let scale = 1.0 / n; // a power of two: exact
+        // Both channels in one pass over the buffer (it is read from memory once).
+        let mut counts: Vec<Vec<Vec<usize>>> = pair
+            .iter()
+            .map(|channel| vec![vec![0; half + 1]; channel.len()])
+            .collect();
+        let mut exact = [true; 2];
+        // Lags past the last window start hold 0, read like the others (size > 2H).
+        for (d, z) in buf[..=half].iter().enumerate() {
+            for (part, digits) in counts.iter_mut().enumerate() {
+                let x = if part == 0 { z.re } else { -z.im } * scale;
+                // The nearest integer of x >= -0.5 by truncation (no libm call); a more
+                // negative x becomes 0 and fails the test below, as a wrong count must.
+                let mut packed = (x + 0.5).max(0.0) as u64;
+                exact[part] &= (x - packed as f64).abs() < 0.25;
+                for c in digits.iter_mut() {
+                    c[d] = (packed & mask) as usize;
+                    packed >>= shift;
                 }
-                exact &= packed == 0;
+                exact[part] &= packed == 0;
             }
-            for (&t, mut c) in channel.iter().zip(counts) {
+        }
+        for ((channel, digits), exact) in pair.iter().zip(counts).zip(exact) {
+            for (&t, mut c) in channel.iter().zip(digits) {
                 c[0] = 0;
                 out[t] = exact.then_some(c);
             }
@@ -1640,6 +1865,60 @@ mod tests {
                 proptest::prop_assert_eq!(&got, &want, "{:?}", how);
             }
         }
+    }
+
+    #[test]
+    fn metrics_cost_counts_the_scans_and_prices_hostile_plans_higher() {
+        // The two-pointer count of following's scans equals a brute-force count.
+        let mut seed = 5u64;
+        for case in 0..50 {
+            let k = 2 + (lcg(&mut seed) % 200) as usize;
+            let m = 1 + case % 5;
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| (0..k).map(|_| (lcg(&mut seed) % 6) as u32).collect())
+                .collect();
+            let plan = Plan::new(paths);
+            let lag = 1 + case % 25;
+            let mut want = 0.0;
+            let mut at: Vec<Vec<usize>> = vec![Vec::new(); 3];
+            for p in &plan.paths {
+                for w in task_sequence(3, p).windows(2) {
+                    at[w[1].node as usize].push(w[1].step);
+                }
+            }
+            for list in &mut at {
+                list.sort_unstable();
+                for p in 0..list.len() {
+                    let mut q = p;
+                    want += 1.0;
+                    while q > 0 && list[q - 1] + lag >= list[p] {
+                        q -= 1;
+                        want += 1.0;
+                    }
+                }
+            }
+            assert_eq!(follow_scans(3, &plan, k, lag), want, "case {case}");
+        }
+        // Many UAVs shuttling together between nodes 0 and 1 (an arrival every 2 steps):
+        // every arrival scans the 50 UAVs' arrivals of its last L = 20 steps.
+        let k = 2000;
+        let inst = line(k, vec![40.0, 20.0, 40.0], vec![0; 50]);
+        let shuttle: Vec<u32> = (0..k).map(|k0| [0, 3, 1, 3][k0 % 4]).collect();
+        let herd = Plan::new(vec![shuttle.clone(); 50]);
+        let one = Plan::new(vec![shuttle]);
+        let s = PrivacySettings::default();
+        let (h, o) = (
+            metrics_cost(&inst, &herd, &s, 1),
+            metrics_cost(&inst, &one, &s, 1),
+        );
+        assert!(h.following_scans > 50.0 * 1000.0 * 5.0 * 50.0, "{h:?}");
+        assert!(o.following_scans < 1000.0 * 12.0, "{o:?}");
+        assert!(h.cpu_seconds > 10.0 * o.cpu_seconds);
+        assert!(h.seconds(4) <= h.cpu_seconds && h.bytes > o.bytes);
+        assert_eq!(
+            o.intruder_nodes, 2,
+            "nodes 0 and 1 are left, node 2 never visited"
+        );
     }
 
     #[test]
