@@ -376,6 +376,9 @@ pub struct VerifyArgs {
     /// Plan file (omaco-plan/1)
     #[arg(value_name = "PLAN.json")]
     pub plan: PathBuf,
+    /// Check even when the metrics are estimated to take over 10 minutes or 4 GiB
+    #[arg(long)]
+    pub allow_long: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -397,6 +400,9 @@ pub struct EvaluateArgs {
     /// Print one JSON object instead of tables
     #[arg(long)]
     pub json: bool,
+    /// Evaluate even when the metrics are estimated to take over 10 minutes or 4 GiB
+    #[arg(long)]
+    pub allow_long: bool,
 }
 
 /// The two pheromone readings of `model.md`.

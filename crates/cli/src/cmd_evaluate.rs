@@ -21,6 +21,13 @@ pub fn run(a: EvaluateArgs) -> Result<ExitCode, Error> {
         };
     }
     let plan = file.plan();
+    common::check_metrics_budget(
+        &a.plan,
+        &instance,
+        &plan,
+        &[PrivacySettings::default()],
+        a.allow_long,
+    )?;
     let eval = omaco_model::evaluate(&instance, &plan);
     let report = omaco_model::check(&instance, &plan);
     let violations = report.violations.len();

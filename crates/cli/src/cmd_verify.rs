@@ -12,6 +12,9 @@ use crate::errors::CHECK_FAILED;
 pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
     let (file, instance) = common::read_plan(&a.plan)?;
     let plan = file.plan();
+    // The checker and costs always; the privacy claims with the file's own settings.
+    let settings: Vec<_> = file.recheck_settings().into_iter().collect();
+    common::check_metrics_budget(&a.plan, &instance, &plan, &settings, a.allow_long)?;
     let report = omaco_model::check(&instance, &plan);
     let costs = omaco_model::costs(&instance, &plan);
     let mismatches = file.mismatches(&instance);

@@ -288,6 +288,69 @@ pub fn check_budget(
     ))
 }
 
+/// Refuses, before computing them, the metrics of a plan file estimated over
+/// [`omaco_solver::budget::Limits`] unless `allow_long`: every metric `verify` or
+/// `evaluate` computes (costs, checker, idleness, privacy with each of `settings`), by
+/// [`omaco_model::privacy::metrics_cost`] from K, M, the task nodes and the visits. The
+/// message gives the estimate, the figures it rests on, and the flag.
+pub fn check_metrics_budget(
+    path: &Path,
+    instance: &omaco_model::Instance,
+    plan: &omaco_model::Plan,
+    settings: &[omaco_model::privacy::PrivacySettings],
+    allow_long: bool,
+) -> Result<(), Error> {
+    use omaco_solver::budget::{Estimate, Limits};
+    if allow_long {
+        return Ok(());
+    }
+    let threads = rayon::current_num_threads();
+    let mut total = Estimate {
+        cpu_seconds: 0.0,
+        parallel: 1.0,
+        bytes: 0.0,
+    };
+    let mut scans = 0.0;
+    // Without privacy settings the linear part (reading, checker, costs, idleness) stays.
+    let linear = [omaco_model::privacy::PrivacySettings {
+        follow_lag: 0,
+        tau_fractions: Vec::new(),
+        history: Vec::new(),
+        estimate: Default::default(),
+    }];
+    let settings = if settings.is_empty() {
+        &linear[..]
+    } else {
+        settings
+    };
+    for s in settings {
+        let c = omaco_model::privacy::metrics_cost(instance, plan, s, threads);
+        // As one estimate: the wall time on `threads` threads, over one thread's CPU.
+        total.cpu_seconds += c.seconds(threads);
+        total.bytes = total.bytes.max(c.bytes);
+        scans += c.following_scans;
+    }
+    // `over` divides by the threads the work can use; the sum above is already wall time.
+    let Some(why) = total.over(&Limits::default(), 1) else {
+        return Ok(());
+    };
+    let why = why.replace("on 1 thread(s)", &format!("on {threads} thread(s)"));
+    let visits: usize = plan
+        .paths
+        .iter()
+        .map(|p| p.len().min(instance.horizon))
+        .sum();
+    Err(anyhow!(
+        "{}: computing this plan's metrics would need {why}: K = {} steps, M = {} UAVs, {} \
+         task nodes, {visits} UAV-steps, {scans:.0} steps of the following scan. Pass \
+         --allow-long to compute them anyway",
+        path.display(),
+        instance.horizon,
+        plan.uav_count(),
+        instance.task_count,
+    ))
+}
+
 /// Runs `f` in a pool of `threads` workers, or in rayon's global pool.
 pub fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
     Ok(install(pool(threads)?.as_ref(), f))
@@ -525,5 +588,47 @@ mod tests {
         assert_eq!(secs(370.0), "370");
         assert_eq!(secs(12.5), "12.50");
         assert_eq!(cost(f64::INFINITY), "inf");
+    }
+
+    #[test]
+    fn metrics_of_a_hostile_plan_are_refused_up_front() {
+        use omaco_model::privacy::PrivacySettings;
+        let problem = Scenario::builtin("paper-complete-10")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let mut inst = problem.instance.clone();
+        // 100 UAVs shuttling together between two task nodes (through the virtual node
+        // between them): every arrival at a node is followed by the herd's of the L steps
+        // before it. With the lag of 10,000 steps a file may ask `verify` for, that is
+        // about 4·10¹¹ steps of the following scan (15 minutes); with the default 20 it is
+        // small.
+        let k = 40_000;
+        inst.horizon = k;
+        let (a, b) = (0u32, 1u32);
+        let mid = problem.instance.adjacency.neighbours(a)[0];
+        let shuttle: Vec<u32> = (0..k).map(|k0| [a, mid, b, mid][k0 % 4]).collect();
+        let plan = omaco_model::Plan::new(vec![shuttle; 100]);
+        let path = Path::new("herd.json");
+        let lag = PrivacySettings {
+            follow_lag: 10_000,
+            ..PrivacySettings::default()
+        };
+        let e = check_metrics_budget(path, &inst, &plan, &[lag.clone()], false)
+            .unwrap_err()
+            .to_string();
+        println!("{e}"); // the message docs/cli.md quotes
+        for want in [
+            "herd.json: computing this plan's metrics would need about",
+            "of computing on",
+            "K = 40000 steps, M = 100 UAVs, 10 task nodes",
+            "--allow-long",
+        ] {
+            assert!(e.contains(want), "{want:?} in {e}");
+        }
+        assert!(check_metrics_budget(path, &inst, &plan, &[lag], true).is_ok());
+        let default = [PrivacySettings::default()];
+        assert!(check_metrics_budget(path, &inst, &plan, &default, false).is_ok());
+        assert!(check_metrics_budget(path, &inst, &plan, &[], false).is_ok());
     }
 }

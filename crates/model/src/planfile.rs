@@ -865,6 +865,18 @@ impl PlanFile {
     }
 }
 
+impl PlanFile {
+    /// The privacy settings [`PlanFile::mismatches`] recomputes the file's privacy claims
+    /// with: the file's own, when it has them and they are bounded; `None` otherwise (its
+    /// figures are then reported, not recomputed). For estimating that work up front.
+    pub fn recheck_settings(&self) -> Option<crate::privacy::PrivacySettings> {
+        let said = self.metrics.privacy.as_ref()?.get("settings")?;
+        crate::privacy::PrivacySettings::deserialize(said)
+            .ok()
+            .filter(settings_are_bounded)
+    }
+}
+
 /// Settings a check can afford to recompute: a file is not trusted to ask for 10⁶
 /// histories (each costs a sort), histories as long as the plan, or a lag that makes
 /// following quadratic.
