@@ -41,7 +41,7 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
         "# Imported from {} by omaco import-graph --scale {} --period {period} --uavs {} \
          --steps {}",
         a.map.display(),
-        how.scale,
+        omaco_graph::number(how.scale),
         a.uavs,
         scenario.steps
     );
@@ -66,7 +66,7 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
         starts.join(", "),
         scenario.steps,
         common::secs(scenario.periods.first().copied().unwrap_or(0.0)),
-        how.scale
+        omaco_graph::number(how.scale)
     );
     common::print(&s)?;
     for w in &how.warnings {
@@ -86,7 +86,7 @@ fn header(how: &Derivation, uavs: usize, period: PeriodArg) -> String {
         omaco_model::scenario::import::DEFAULT_SEGMENT_LENGTH,
         omaco_model::scenario::import::DEFAULT_SPEED,
         common::secs(c),
-        how.scale,
+        omaco_graph::number(how.scale),
         if how.scale_auto {
             format!(
                 " (auto: the smallest whole factor with a mean edge of at least \

@@ -43,6 +43,14 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
             .ok()
             .filter(|s: &f64| s.is_finite() && *s > 0.0)
             .ok_or_else(|| anyhow!("--period {p}: {secs:?} is not a number of seconds > 0"))?;
+        // The scenario reader's bounds on a period (beyond, the costs overflow).
+        use omaco_model::scenario::file::{MAX_SECONDS, MIN_SECONDS};
+        if !(MIN_SECONDS..=MAX_SECONDS).contains(&seconds) {
+            return Err(anyhow!(
+                "--period {label}={}: a period must lie in [{MIN_SECONDS:e}, {MAX_SECONDS:e}] s",
+                omaco_graph::number(seconds)
+            ));
+        }
         events.push(Event::Period { node, seconds });
         said.push(format!("period of {label} = {seconds} s"));
     }
@@ -146,6 +154,8 @@ fn run(
     ) -> Result<Replanned, replan::ReplanError>,
 ) -> Result<ExitCode, Error> {
     errors::writable_file(out, "--out")?;
+    // Never over the plan it starts from (the parent would be lost).
+    errors::not_an_input(out, "--out", &[(plan_path, "plan file")])?;
     let name = r
         .planner
         .clone()

@@ -887,6 +887,136 @@ fn messages_say_what_is_wrong() {
     assert!(!d.join("neg.toml").exists());
 }
 
+/// A plan file whose metrics would take hours is refused before any is computed, with
+/// the estimate and the flag: 100 UAVs arriving together at two task nodes, and the lag of
+/// 10,000 steps its `privacy.settings` asks `verify` to recompute the following with.
+#[test]
+fn metrics_of_a_hostile_plan_file_are_refused_up_front() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let plan = a_plan(d);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(plan).unwrap()).unwrap();
+    let k = 40_000; // some 10¹¹ steps of the following scan: over ten minutes
+    // Task nodes come first (0..10 here), virtual ones after.
+    let shuttle: Vec<u32> = (0..k).map(|k0| [0, 10, 1, 10][k0 % 4]).collect();
+    v["horizon"] = k.into();
+    v["uavs"] = (1..=100)
+        .map(|id| serde_json::json!({"id": id, "start": 0, "path": shuttle}))
+        .collect();
+    v["metrics"]["privacy"]["settings"]["follow_lag"] = 10_000.into();
+    fs::write(d.join("herd.json"), v.to_string()).unwrap();
+    bad(
+        d,
+        &["verify", "herd.json"],
+        &[
+            "herd.json: computing this plan's metrics would need about",
+            "K = 40000 steps, M = 100 UAVs, 10 task nodes",
+            "--allow-long",
+        ],
+        &[],
+    );
+    // (At the default lag of 20 steps the same herd is priced under the limit: the unit
+    // test of `check_metrics_budget`.)
+}
+
+/// Cases found by trying inputs the issue does not list (this round): each was accepted
+/// or misleading before.
+#[test]
+fn unlisted_inputs_are_refused_or_said_briefly() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    // A solver number of 300 digits is shown short.
+    let p = edited(d, "beta.toml", "beta = 4.0", "beta = -1e300");
+    let l = line_of(&p, "beta");
+    bad(
+        d,
+        &["solve", "beta.toml", "-q"],
+        &[&format!("beta.toml:{l}: solver.beta"), "-1e300"],
+        &["000000000000"],
+    );
+    // A replan never writes over the plan it starts from.
+    let plan = a_plan(d);
+    let before = fs::read(&plan).unwrap();
+    bad(
+        d,
+        &[
+            "replan",
+            "plan.json",
+            "--at",
+            "10",
+            "--lose",
+            "1",
+            "--out",
+            "plan.json",
+        ],
+        &["--out plan.json", "plan file"],
+        &[],
+    );
+    assert_eq!(
+        fs::read(&plan).unwrap(),
+        before,
+        "the parent plan was changed"
+    );
+    // A new period is held to the scenario reader's bounds.
+    bad(
+        d,
+        &[
+            "replan",
+            "plan.json",
+            "--at",
+            "10",
+            "--period",
+            "1=1e308",
+            "--out",
+            "r.json",
+        ],
+        &["--period 1=1e308", "[1e-6, 1e12] s"],
+        &[],
+    );
+    assert!(!d.join("r.json").exists());
+    // A scale that makes the virtual nodes beyond counting says so, and what to change.
+    let map = d.join("grid.graph");
+    fs::copy(GRID, &map).unwrap();
+    bad(
+        d,
+        &[
+            "import-graph",
+            "grid.graph",
+            "--scale",
+            "1e300",
+            "--out",
+            "g.toml",
+        ],
+        &["more than 10¹⁹ virtual nodes", "smaller --scale"],
+        &["18446744073709551615"],
+    );
+    assert!(!d.join("g.toml").exists());
+    // A tiny scale is printed short in the summary and in the file's first line.
+    let out = Command::cargo_bin("omaco")
+        .unwrap()
+        .current_dir(d)
+        .args([
+            "import-graph",
+            "grid.graph",
+            "--scale",
+            "1e-300",
+            "--out",
+            "g.toml",
+        ])
+        .timeout(LIMIT)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("scale 1e-300"), "{said}");
+    let text = fs::read_to_string(d.join("g.toml")).unwrap();
+    assert!(
+        text.lines().next().unwrap().contains("--scale 1e-300"),
+        "{text}"
+    );
+    assert!(!text.contains("0.00000000000"));
+}
+
 // ---------------------------------------------------------------------------------------
 // Property tests of the readers.
 

@@ -38,6 +38,16 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// site is refused rather than exhausting memory).
 pub const MAX_VIRTUAL_NODES: u64 = 20_000_000;
 
+/// A count of virtual nodes for a message: one that saturated says only that it is beyond
+/// counting.
+fn count(v: u64) -> String {
+    if v == u64::MAX {
+        "more than 10¹⁹".into()
+    } else {
+        v.to_string()
+    }
+}
+
 /// Shortest step c = δ / v, period and horizon the model computes with, seconds: below,
 /// ratios such as waiting time over period overflow once squared and summed.
 pub const MIN_SECONDS: f64 = 1e-6;
@@ -129,9 +139,11 @@ pub enum ScenarioError {
     #[error("{at}speed must be finite and > 0, found {}", number(*.value))]
     BadSpeed { at: Location, value: f64 },
     #[error(
-        "{at}segment length {} m cuts the edges into {virtual_nodes} virtual \
-         nodes, more than {MAX_VIRTUAL_NODES}; use a larger segment_length",
-        number(*.segment_length)
+        "{at}segment length {} m cuts the edges into {} virtual nodes, more than \
+         {MAX_VIRTUAL_NODES}; use a larger segment_length (for an imported map, a smaller \
+         --scale)",
+        number(*.segment_length),
+        count(*.virtual_nodes)
     )]
     TooFine {
         at: Location,
@@ -1348,7 +1360,8 @@ fn convert_solver(src: &Source<'_>, raw: &RawSolver) -> Result<SolverTable, Scen
             Some(v) if !ok(*v.get_ref()) => Err(bad(
                 key,
                 v.span(),
-                format!("{key} must be {what}, found {}", v.get_ref()),
+                // A short form: a 300-digit number printed in full says nothing more.
+                format!("{key} must be {what}, found {}", number(*v.get_ref())),
             )),
             Some(v) => Ok(Some(*v.get_ref())),
             None => Ok(None),
