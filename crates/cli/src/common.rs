@@ -614,7 +614,7 @@ mod tests {
             follow_lag: 10_000,
             ..PrivacySettings::default()
         };
-        let e = check_metrics_budget(path, &inst, &plan, &[lag.clone()], false)
+        let e = check_metrics_budget(path, &inst, &plan, std::slice::from_ref(&lag), false)
             .unwrap_err()
             .to_string();
         println!("{e}"); // the message docs/cli.md quotes
