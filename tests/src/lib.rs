@@ -216,7 +216,11 @@ impl RandomScenario {
             step_seconds,
             horizon,
             starts,
-            CostSettings { weight, reading },
+            CostSettings {
+                weight,
+                reading,
+                ..CostSettings::default()
+            },
         );
         RandomScenario {
             seed,

@@ -183,6 +183,7 @@ fn run(
     );
     file.operations = Some(Operations {
         version: omaco_model::planfile::OPERATIONS_VERSION,
+        mode: None,
         state: inst.state.clone(),
         parent: Some(Parent {
             hash: file_hash(bytes),

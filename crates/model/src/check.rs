@@ -255,8 +255,10 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             if stamp[v as usize] == k0 as u32 {
                 let other = who[v as usize];
                 // A continued plan's step 1 is flown positions: no common base there.
+                // In a loop, step 1 is also an arrival (from the last lap): no base.
                 let shared_base = k0 == 0
                     && instance.state.is_none()
+                    && !instance.is_loop()
                     && instance.starts.get(m) == Some(&v)
                     && instance.starts.get(other) == Some(&v);
                 if !shared_base {
@@ -308,6 +310,9 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             }
         }
     }
+    if instance.is_loop() {
+        check_wrap(instance, plan, &mut violations, &mut swaps);
+    }
     for (i, c) in covered.iter().enumerate() {
         if !c {
             let label = instance.labels.get(i).map(String::as_str).unwrap_or("?");
@@ -320,4 +325,68 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         }
     }
     Report { violations, swaps }
+}
+
+/// A loop plan's wrap (`HorizonMode::Loop`): the move from step K to step K + 1, which is
+/// step 1 of the next lap, obeys (6) like any move, and no two UAVs swap on it. (2) at
+/// step K + 1 is (2) at step 1, checked with the lap (no common base in a loop). Reported
+/// at step K + 1.
+fn check_wrap(instance: &Instance, plan: &Plan, violations: &mut Vec<Violation>, swaps: &mut Vec<Swap>) {
+    let k = instance.horizon;
+    let n = instance.node_count();
+    let wrap = k + 1;
+    if instance.state.is_some() || instance.spans.is_some() {
+        violations.push(Violation {
+            constraint: Constraint::OnePosition,
+            step: None,
+            uav: None,
+            detail: "a loop plan flies every UAV over the whole lap from a cold start; this one \
+                     has a state or UAVs that join or leave"
+                .into(),
+        });
+        return;
+    }
+    // (last, first) of every UAV whose path is whole and valid.
+    let ends: Vec<Option<(u32, u32)>> = plan
+        .paths
+        .iter()
+        .map(|p| {
+            (p.len() == k && k > 0 && p.iter().all(|&v| (v as usize) < n))
+                .then(|| (p[k - 1], p[0]))
+        })
+        .collect();
+    for (m, e) in ends.iter().enumerate() {
+        let Some((a, b)) = *e else { continue };
+        let p = &plan.paths[m];
+        let detail = if a == b {
+            format!("stays at node {a} across the wrap (a lap must end next to its start)")
+        } else if !instance.adjacency.contains(a, b) {
+            format!(
+                "jumps across the wrap from node {a} at step {k} to node {b}, its step 1, which \
+                 are not adjacent (a loop ends where it began)"
+            )
+        } else if k >= 2 && !instance.is_task(a) && p[k - 2] == b {
+            format!("turns back on virtual node {a} towards node {b} across the wrap")
+        } else {
+            continue;
+        };
+        violations.push(Violation {
+            constraint: Constraint::Motion,
+            step: Some(wrap),
+            uav: Some(m + 1),
+            detail,
+        });
+    }
+    for (m, e) in ends.iter().enumerate() {
+        let Some((a, b)) = *e else { continue };
+        for (o, f) in ends.iter().enumerate().skip(m + 1) {
+            if a != b && *f == Some((b, a)) {
+                swaps.push(Swap {
+                    step: k,
+                    uavs: [m + 1, o + 1],
+                    nodes: [a, b],
+                });
+            }
+        }
+    }
 }

@@ -85,6 +85,44 @@ fn occupancy(instance: &Instance, y: &[Mat<f64>]) -> Mat<f64> {
 
 /// The literal evaluation of `plan` on `instance`.
 pub fn evaluate_dense(instance: &Instance, plan: &Plan) -> DenseEvaluation {
+    if instance.is_loop() {
+        return evaluate_dense_loop(instance, plan);
+    }
+    let (y, occ, x, f, p) = recursions(instance, plan);
+    from_matrices(instance, y, occ, x, f, p)
+}
+
+/// A loop plan, literally: the lap flown twice from a cold start, (7) and (9) run over
+/// both laps, and the second lap's F and P are the loop's (its first period of a node is
+/// the one across the wrap, from its last visit of the first lap). Y and X are the lap's.
+fn evaluate_dense_loop(instance: &Instance, plan: &Plan) -> DenseEvaluation {
+    let k_max = instance.horizon;
+    let mut twice = instance.clone();
+    twice.horizon = 2 * k_max;
+    twice.cost.mode = crate::HorizonMode::Once;
+    let doubled = Plan::new(
+        plan.paths
+            .iter()
+            .map(|p| p.iter().chain(p.iter()).copied().collect())
+            .collect(),
+    );
+    let (y2, occ2, x2, f2, p2) = recursions(&twice, &doubled);
+    let lap = |m: &Mat<f64>, from: usize| Mat::<f64>::from_fn(k_max, m.ncols(), |k, i| m[(from + k, i)]);
+    let y = y2.iter().map(|ym| lap(ym, 0)).collect();
+    from_matrices(
+        instance,
+        y,
+        lap(&occ2, 0),
+        lap(&x2, 0),
+        lap(&f2, k_max),
+        lap(&p2, k_max),
+    )
+}
+
+type Matrices = (Vec<Mat<f64>>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>);
+
+/// Y, the occupancy, X by (1), F by (7) and P by (9).
+fn recursions(instance: &Instance, plan: &Plan) -> Matrices {
     let k_max = instance.horizon;
     let n_all = instance.node_count();
     let n = instance.task_count;
@@ -117,6 +155,21 @@ pub fn evaluate_dense(instance: &Instance, plan: &Plan) -> DenseEvaluation {
             p[(k, i)] = x[(k, i)] * (f[(k - 1, i)] + c);
         }
     }
+    (y, occ, x, f, p)
+}
+
+/// (12)-(16) from the matrices.
+fn from_matrices(
+    instance: &Instance,
+    y: Vec<Mat<f64>>,
+    occ: Mat<f64>,
+    x: Mat<f64>,
+    f: Mat<f64>,
+    p: Mat<f64>,
+) -> DenseEvaluation {
+    let k_max = instance.horizon;
+    let n = instance.task_count;
+    let c = instance.step_seconds;
 
     // sum_k x_{k,i}: a row of ones times X.
     let col_sums = Row::<f64>::ones(k_max) * &x;
@@ -307,6 +360,7 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
             }
             let shared_base = k == 0
                 && instance.state.is_none()
+                && !instance.is_loop()
                 && y.iter()
                     .enumerate()
                     .filter(|(_, ym)| ym[(0, i)] == 1.0)
@@ -419,6 +473,43 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
             }
         }
     }
+    // A loop's wrap: row K to row 1 (step K + 1 is step 1 of the next lap), as (6).
+    if instance.is_loop() && k_max > 0 {
+        if instance.state.is_some() || instance.spans.is_some() {
+            push(
+                Constraint::OnePosition,
+                None,
+                None,
+                "a loop plan with a state or spans".into(),
+            );
+        } else {
+            for (m, ym) in y.iter().enumerate() {
+                let ya = ym * &a;
+                let row_sums = ym * &ones;
+                if row_sums[k_max - 1] != 1.0 || row_sums[0] != 1.0 {
+                    continue;
+                }
+                if row_dot(&ya, k_max - 1, ym, 0) != 1.0 {
+                    push(
+                        Constraint::Motion,
+                        Some(k_max + 1),
+                        Some(m + 1),
+                        format!("rows {k_max} and 1 of Y^{} are not adjacent", m + 1),
+                    );
+                } else if k_max >= 2
+                    && position(ym, k_max - 1).is_some_and(|v| v >= n)
+                    && row_dot(ym, k_max - 2, ym, 0) == 1.0
+                {
+                    push(
+                        Constraint::Motion,
+                        Some(k_max + 1),
+                        Some(m + 1),
+                        format!("Y^{} turns back on a virtual node across the wrap", m + 1),
+                    );
+                }
+            }
+        }
+    }
     out
 }
 
@@ -452,6 +543,7 @@ mod tests {
             horizon,
             starts,
             CostSettings {
+                mode: crate::HorizonMode::Once,
                 weight: 0.6,
                 reading,
             },

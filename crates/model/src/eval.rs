@@ -112,6 +112,12 @@ pub struct Evaluator {
     /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first period
     /// of a node is measured from its last visit before step 1.
     origin: Vec<u32>,
+    /// A loop plan's periods are read cyclically (`HorizonMode::Loop`): a node's first
+    /// visit of the lap ends no period; [`Evaluator::finish`] adds the one across the wrap,
+    /// from its last visit to its first of the next lap, K - last + first steps.
+    looped: bool,
+    wrapped: bool,
+    first: Vec<u32>,
     visits: Vec<u32>,
     max_period: Vec<u32>,
     /// (node, period in steps) of every period, in step order, for the entropies.
@@ -139,6 +145,7 @@ impl Evaluator {
     /// it has none).
     pub fn reset_for(&mut self, instance: &Instance) {
         self.reset(instance.task_count);
+        self.looped = instance.is_loop();
         if instance.state.is_some() {
             for (i, o) in self.origin.iter_mut().enumerate() {
                 *o = instance.initial_waiting(i);
@@ -152,6 +159,9 @@ impl Evaluator {
         self.last.resize(task_count, NEVER);
         self.visits.clear();
         self.visits.resize(task_count, 0);
+        self.first.clear();
+        self.first.resize(task_count, NEVER);
+        self.wrapped = false;
         self.origin.clear();
         self.origin.resize(task_count, 0);
         self.max_period.clear();
@@ -173,10 +183,13 @@ impl Evaluator {
         }
         self.visits[i] += 1;
         self.last[i] = k0;
-        if k0 == 0 {
-            return None;
-        }
         let period = if last == NEVER {
+            // Once per node: a loop's first visit ends the period across the wrap, which
+            // `finish` adds; k = 1 ends none at a cold start.
+            self.first[i] = k0;
+            if k0 == 0 || self.looped {
+                return None;
+            }
             k0 + self.origin[i]
         } else {
             k0 - last
@@ -236,6 +249,15 @@ impl Evaluator {
     pub fn finish(&mut self, instance: &Instance) -> Costs {
         let c = instance.step_seconds;
         let horizon = instance.horizon as u32;
+        if self.looped && !self.wrapped {
+            self.wrapped = true;
+            for i in 0..instance.task_count {
+                if let Some(p) = self.wrap_steps(i, horizon) {
+                    self.max_period[i] = self.max_period[i].max(p);
+                    self.keys.push((i as u32, p));
+                }
+            }
+        }
         let mut j1 = 0.0f64;
         for i in 0..instance.task_count {
             let mut worst = self.max_period[i];
@@ -255,6 +277,13 @@ impl Evaluator {
     /// H_i of every task node of the plan last finished (0 for fewer than two periods).
     pub fn entropies(&self) -> &[f64] {
         &self.entropy
+    }
+
+    /// A loop plan's period across the wrap of node `i`, in steps: from its last visit of
+    /// a lap to its first of the next (K for a node visited once). `None` outside a loop
+    /// and for a node never visited.
+    pub fn wrap_steps(&self, i: usize, horizon: u32) -> Option<u32> {
+        (self.looped && self.last[i] != NEVER).then(|| horizon - self.last[i] + self.first[i])
     }
 
     fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
@@ -355,6 +384,12 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
     }
     let costs = e.finish(instance);
     let horizon = instance.horizon as u32;
+    // A loop's period across the wrap ends at the node's first visit: first in step order.
+    for (i, p) in periods.iter_mut().enumerate() {
+        if let Some(w) = e.wrap_steps(i, horizon) {
+            p.insert(0, w as f64 * c);
+        }
+    }
     let per_node = periods
         .into_iter()
         .enumerate()

@@ -34,11 +34,44 @@ impl Reading {
     }
 }
 
-/// The cost of (16): J = w J1 + (1 - w) J2 under a reading of J1.
+/// What a horizon of K steps is (`[horizon] mode`, `docs/operations.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HorizonMode {
+    /// The paper's: K steps from a cold start, flown once.
+    #[default]
+    Once,
+    /// A lap flown again and again: every UAV is back at its start at step K + 1 (step 1
+    /// of the next lap), and a node's periods are the gaps of its visits read cyclically,
+    /// the one from its last visit of a lap to its first of the next included.
+    Loop,
+}
+
+impl HorizonMode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            HorizonMode::Once => "once",
+            HorizonMode::Loop => "loop",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "once" => Some(HorizonMode::Once),
+            "loop" => Some(HorizonMode::Loop),
+            _ => None,
+        }
+    }
+}
+
+/// The cost of (16): J = w J1 + (1 - w) J2 under a reading of J1, and how the horizon's
+/// periods are read (`mode`: once, or cyclically for a loop plan). The mode sits here
+/// because it is a reading of the periods first; planners read it to bring UAVs home.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostSettings {
     pub weight: f64,
     pub reading: Reading,
+    pub mode: HorizonMode,
 }
 
 impl Default for CostSettings {
@@ -46,6 +79,7 @@ impl Default for CostSettings {
         CostSettings {
             weight: 0.6,
             reading: Reading::Paper,
+            mode: HorizonMode::Once,
         }
     }
 }
@@ -120,5 +154,11 @@ impl Instance {
     #[inline]
     pub fn is_task(&self, v: u32) -> bool {
         (v as usize) < self.task_count
+    }
+
+    /// Whether the plan is a loop plan (`HorizonMode::Loop`).
+    #[inline]
+    pub fn is_loop(&self) -> bool {
+        self.cost.mode == HorizonMode::Loop
     }
 }

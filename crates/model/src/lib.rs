@@ -12,6 +12,7 @@
 //! - [`dense`]: the literal, term-by-term evaluation with dense faer matrices, the oracle;
 //! - [`planfile`]: the `omaco-plan/1` JSON file;
 //! - [`State`] / [`Span`]: plans that continue a flown state, UAVs that join or leave;
+//! - [`looping`]: loop plans (`HorizonMode::Loop`): which nodes lead home in exactly r steps;
 //! - [`bounds`]: lower bounds on the fleet size, the period scale and J (`docs/sizing.md`).
 //!
 //! No randomness and no global state here.
@@ -24,6 +25,7 @@ mod eval;
 mod feasibility;
 pub mod idleness;
 mod instance;
+pub mod looping;
 mod plan;
 pub mod planfile;
 pub mod privacy;
@@ -35,7 +37,7 @@ pub use check::{Constraint, Report, Swap, Violation, check};
 pub use error::Error;
 pub use eval::{Costs, Evaluation, Evaluator, NodeStats, costs, evaluate};
 pub use feasibility::Feasibility;
-pub use instance::{CostSettings, Instance, Reading};
+pub use instance::{CostSettings, HorizonMode, Instance, Reading};
 pub use plan::Plan;
 pub use planfile::{PlanFile, PlannerInfo, RunHistory};
 pub use scenario::{Pheromone, Problem, Scenario, SolverTable};

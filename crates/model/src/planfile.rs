@@ -93,6 +93,10 @@ pub const OPERATIONS_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Operations {
     pub version: u32,
+    /// `"loop"` for a loop plan (`HorizonMode::Loop`: periods read across the wrap, every
+    /// UAV back at its start at step K + 1); absent for the paper's once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<crate::HorizonMode>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub state: Option<crate::State>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -332,9 +336,10 @@ impl PlanFile {
                 .collect(),
             metrics,
             history: None,
-            operations: instance.state.as_ref().map(|st| Operations {
+            operations: (instance.state.is_some() || instance.is_loop()).then(|| Operations {
                 version: OPERATIONS_VERSION,
-                state: Some(st.clone()),
+                mode: instance.is_loop().then_some(crate::HorizonMode::Loop),
+                state: instance.state.clone(),
                 parent: None,
             }),
         }
@@ -543,9 +548,24 @@ impl PlanFile {
                         ));
                     }
                 }
+                if ops.mode == Some(crate::HorizonMode::Loop)
+                    && (ops.state.is_some() || spans.is_some())
+                {
+                    return Err(bad(
+                        "operations.mode",
+                        "a loop plan starts cold and flies every UAV over the whole lap; this \
+                         file also has a state or UAVs that join or leave"
+                            .into(),
+                    ));
+                }
                 ops.state.clone()
             }
         };
+        let mode = self
+            .operations
+            .as_ref()
+            .and_then(|o| o.mode)
+            .unwrap_or_default();
         Ok(Instance {
             name: self.scenario.clone(),
             task_count,
@@ -559,6 +579,7 @@ impl PlanFile {
             cost: CostSettings {
                 weight: self.weight,
                 reading: self.reading.unwrap_or_default(),
+                mode,
             },
             state,
             spans,

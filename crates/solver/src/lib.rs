@@ -16,6 +16,7 @@
 
 pub mod budget;
 pub mod colony;
+mod home;
 pub mod planners;
 pub mod replan;
 pub mod rng;
@@ -150,6 +151,9 @@ pub(crate) fn check_problem(problem: &Problem) -> Result<(), Error> {
     if inst.horizon == 0 {
         return Err(Error::Problem("a horizon of 0 steps".into()));
     }
+    if inst.is_loop() {
+        check_loop(problem)?;
+    }
     // From a state, a UAV may stand on a virtual node when the node before it is known.
     let previous = |m: usize| inst.state.as_ref().and_then(|st| st.previous(m));
     if let Some((m, s)) =
@@ -159,6 +163,45 @@ pub(crate) fn check_problem(problem: &Problem) -> Result<(), Error> {
             "start {s} of UAV {} is not a task node",
             m + 1
         )));
+    }
+    Ok(())
+}
+
+/// A loop problem (`HorizonMode::Loop`) no planner can fly: a state or spans, UAVs that
+/// share a start, or a start with no closed walk of exactly K steps.
+fn check_loop(problem: &Problem) -> Result<(), Error> {
+    let inst = &problem.instance;
+    if inst.state.is_some() || inst.spans.is_some() {
+        return Err(Error::Problem(
+            "a loop plan starts cold and flies every UAV over the whole lap".into(),
+        ));
+    }
+    for (m, s) in inst.starts.iter().enumerate() {
+        if let Some(o) = inst.starts[..m].iter().position(|t| t == s) {
+            return Err(Error::Problem(format!(
+                "UAVs {} and {} share start {s}: in a loop both would arrive there at step K + 1",
+                o + 1,
+                m + 1
+            )));
+        }
+    }
+    let g = &problem.graph;
+    let arcs: Vec<Vec<(usize, u64)>> = (0..g.task_count() as u32)
+        .map(|i| {
+            g.arcs(i)
+                .iter()
+                .map(|a| (a.to as usize, a.segments as u64))
+                .collect()
+        })
+        .collect();
+    for (m, &s) in inst.starts.iter().enumerate() {
+        omaco_model::looping::closed_walk(&arcs, s as usize, inst.horizon).map_err(|why| {
+            Error::Problem(format!(
+                "no loop of {} steps from the start of UAV {}: {why}",
+                inst.horizon,
+                m + 1
+            ))
+        })?;
     }
     Ok(())
 }

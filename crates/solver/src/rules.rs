@@ -31,11 +31,16 @@ use omaco_model::{Costs, Evaluator, Problem};
 use rand::Rng as _;
 
 use crate::Rng;
+use crate::home::Home;
 
 const NONE: u32 = u32::MAX;
 
 /// Candidate flag: locked, and its conflicts not counted yet (see `Builder::settle`).
 const PENDING: u8 = 16;
+
+/// Candidate flag: a loop plan's UAV could no longer be home at step K + 1 (`crate::home`).
+/// Never taken while another candidate keeps home reachable.
+const AWAY: u8 = 32;
 
 /// How a policy's scores turn into a choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -231,7 +236,7 @@ macro_rules! traffic {
             res_next: &$b.res_next,
             res_step: &$b.res_step,
             corridors: &$b.corridors,
-            horizon: $b.horizon,
+            horizon: $b.reach,
         }
     };
 }
@@ -302,6 +307,11 @@ pub struct Builder {
     explore_until: u32,
     /// Steps a repair first goes back: twice the longest edge.
     repair_window: u32,
+    /// The first 0-based step past what the rules look at: K, or for a loop plan K + 1,
+    /// its homecoming (decisions at K - 1 and conflicts up to the wrap count then).
+    reach: usize,
+    /// A loop plan's way home (`crate::home`); `None` for the paper's once.
+    home: Option<Box<Home>>,
 }
 
 impl Builder {
@@ -364,6 +374,8 @@ impl Builder {
             until: 0,
             explore_until: 0,
             repair_window: 2 * max_segments.max(1),
+            reach: k + problem.instance.is_loop() as usize,
+            home: Home::new(problem),
         }
     }
 
@@ -588,7 +600,7 @@ impl Builder {
                     self.edge[m] = NONE;
                 }
             }
-            if k0 as usize + 1 >= k {
+            if k0 as usize + 1 >= self.reach {
                 break;
             }
             for d in 0..n {
@@ -668,6 +680,11 @@ impl Builder {
             total += f64::from_bits(s.to_bits() & (free as u64).wrapping_neg());
             count += free as u32;
         }
+        if let Some(home) = &self.home
+            && home.binds(k0)
+        {
+            (total, count) = self.keep_home(m, k0, arcs);
+        }
         let selection = policy.selection();
         // A replayed decision: the log's, while it matches (same problem, same prefix) and,
         // after `until`, while the rules still allow it.
@@ -719,8 +736,13 @@ impl Builder {
         if fast.is_none() {
             self.settle_all(problem, i, k0, m);
             self.candidates.clear();
+            // A loop's moves that lose the way home are no candidates while one keeps it.
+            let homeward = self.home.is_some() && self.flags[..len].iter().any(|f| f & AWAY == 0);
             for l in 0..len {
                 let fl = self.flags[l];
+                if homeward && fl & AWAY != 0 {
+                    continue;
+                }
                 self.candidates.push(Candidate {
                     local: l as u32,
                     score: self.scores[l],
@@ -963,6 +985,33 @@ impl Traffic<'_> {
             o = self.node_next[o as usize];
         }
         n + reserved(self.res_head, self.res_next, self.res_step, node, step, m)
+    }
+}
+
+// A loop plan's homecoming (`crate::home`). Kept apart from the candidate loop: it runs
+// only in the last steps of a loop plan.
+impl Builder {
+    /// Flags the candidates of UAV `m` at step `k0` that would lose its way home, and packs
+    /// the free ones again; returns their total score and count.
+    #[cold]
+    #[inline(never)]
+    fn keep_home(&mut self, m: usize, k0: u32, arcs: &[Arc]) -> (f64, u32) {
+        let Some(home) = &self.home else {
+            return (0.0, 0);
+        };
+        let (mut total, mut count) = (0.0, 0u32);
+        for (l, a) in arcs.iter().enumerate() {
+            if !home.allows(m, k0, a.to, a.segments) {
+                self.flags[l] |= AWAY;
+            }
+            if self.flags[l] == 0 {
+                self.free_local[count as usize] = l as u32;
+                self.free_score[count as usize] = self.scores[l];
+                total += self.scores[l];
+                count += 1;
+            }
+        }
+        (total, count)
     }
 }
 

@@ -28,7 +28,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::{Pheromone, Scenario, SolverTable};
-use crate::{CostSettings, Reading};
+use crate::{CostSettings, HorizonMode, Reading};
 
 /// The most steps a horizon may have; larger values are refused before anything is
 /// allocated from them.
@@ -221,6 +221,30 @@ pub enum ScenarioError {
         nodes: usize,
         needed: u64,
     },
+    #[error("{at}mode must be \"once\" or \"loop\", found {value:?}")]
+    BadMode { at: Location, value: String },
+    /// A loop plan brings every UAV home at step K + 1: two on one start would arrive there
+    /// at one step.
+    #[error(
+        "{at}UAVs {first} and {second} share start {id:?}: in a loop every UAV is back at its \
+         start at step K + 1 (step 1 of the next lap), and two arrivals at one node at one step \
+         break constraint (2); the common base exists only at a cold start's takeoff, so give \
+         each UAV its own start"
+    )]
+    LoopSharedStart {
+        at: Location,
+        id: String,
+        first: usize,
+        second: usize,
+    },
+    #[error("{at}no loop of {steps} steps leaves start {id:?} of UAV {uav} and comes back: {why}")]
+    NoLoop {
+        at: Location,
+        steps: usize,
+        id: String,
+        uav: usize,
+        why: String,
+    },
     #[error("{at}weight must be in [0, 1], found {}", number(*.value))]
     BadWeight { at: Location, value: f64 },
     #[error("{at}reading must be \"paper\" or \"with-tail\", found {value:?}")]
@@ -302,6 +326,9 @@ impl ScenarioError {
             | BadSteps { at, .. }
             | HorizonTooShort { at, .. }
             | FleetCannotCover { at, .. }
+            | BadMode { at, .. }
+            | LoopSharedStart { at, .. }
+            | NoLoop { at, .. }
             | BadWeight { at, .. }
             | BadReading { at, .. }
             | BadEdges { at, .. }
@@ -359,6 +386,8 @@ struct RawFleet {
 #[serde(deny_unknown_fields)]
 struct RawHorizon {
     steps: Spanned<i64>,
+    #[serde(default)]
+    mode: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -863,6 +892,58 @@ pub(crate) fn check_whole(
     Ok(())
 }
 
+/// A loop scenario (`[horizon] mode = "loop"`): every UAV has a start of its own, and a
+/// closed walk of exactly K segments leaves it and comes back (`crate::looping`).
+pub(crate) fn check_loop(
+    topology: &Topology,
+    segment_length: f64,
+    starts: &[usize],
+    steps: usize,
+    spots: &Spots,
+    mode_at: Option<Location>,
+) -> Result<(), ScenarioError> {
+    let start_at = |m: usize| {
+        let (key, line) = spots
+            .starts
+            .get(m)
+            .cloned()
+            .unwrap_or_else(|| ("fleet".to_string(), spots.fleet));
+        spots.at(key, line)
+    };
+    let mut owner: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+    for (m, &s) in starts.iter().enumerate() {
+        if let Some(&first) = owner.get(&s) {
+            return Err(ScenarioError::LoopSharedStart {
+                at: start_at(m),
+                id: topology.nodes()[s].id.clone(),
+                first: first + 1,
+                second: m + 1,
+            });
+        }
+        owner.insert(s, m);
+    }
+    let segments = edge_segments(topology, segment_length);
+    let mut arcs: Vec<Vec<(usize, u64)>> = vec![Vec::new(); topology.node_count()];
+    for (e, &sg) in topology.edges().iter().zip(&segments) {
+        arcs[e.a].push((e.b, sg));
+        arcs[e.b].push((e.a, sg));
+    }
+    for (m, &s) in starts.iter().enumerate() {
+        if let Err(why) = crate::looping::closed_walk(&arcs, s, steps) {
+            return Err(ScenarioError::NoLoop {
+                at: mode_at
+                    .clone()
+                    .unwrap_or_else(|| spots.at("horizon.steps", spots.steps)),
+                steps,
+                id: topology.nodes()[s].id.clone(),
+                uav: m + 1,
+                why: why.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
 // ---------------------------------------------------------------------------------------
 // Pass 2: checking and conversion.
 
@@ -1084,6 +1165,13 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
 
     // [cost]
     let mut cost = CostSettings::default();
+    if let Some(mode) = &horizon.mode {
+        cost.mode =
+            HorizonMode::parse(mode.get_ref()).ok_or_else(|| ScenarioError::BadMode {
+                at: src.spanned("horizon.mode", mode),
+                value: mode.get_ref().clone(),
+            })?;
+    }
     if let Some(raw_cost) = &raw.cost {
         let raw_cost = raw_cost.get_ref();
         if let Some(w) = &raw_cost.weight {
@@ -1189,6 +1277,10 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
         segment_length: Some(src.line(world.segment_length.span().start)),
     };
     check_whole(&topology, segment_length, &starts, steps, &spots)?;
+    if cost.mode == HorizonMode::Loop {
+        let mode_at = horizon.mode.as_ref().map(|m| src.spanned("horizon.mode", m));
+        check_loop(&topology, segment_length, &starts, steps, &spots, mode_at)?;
+    }
 
     Ok(Scenario {
         name,
@@ -1469,6 +1561,9 @@ impl Scenario {
         }
         let _ = writeln!(out, "\n[horizon]");
         let _ = writeln!(out, "steps = {}", self.steps);
+        if self.cost.mode != HorizonMode::Once {
+            let _ = writeln!(out, "mode = {}", quote(self.cost.mode.as_str()));
+        }
         let _ = writeln!(out, "\n[cost]");
         let _ = writeln!(out, "weight = {}", float(self.cost.weight));
         let _ = writeln!(out, "reading = {}", quote(self.cost.reading.as_str()));
