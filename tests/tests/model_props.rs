@@ -7,7 +7,8 @@ use std::collections::BTreeSet;
 use omaco_graph::{Discretised, EdgeInput, Node, Topology};
 use omaco_model::dense::{dense_violations, evaluate_dense};
 use omaco_model::{
-    Constraint, CostSettings, Instance, Plan, Reading, Violation, check, costs, evaluate,
+    Constraint, CostSettings, HorizonMode, Instance, Plan, Reading, Violation, check, costs,
+    evaluate,
 };
 use omaco_tests::{RandomScenario, SplitMix64, random_walk, scenario_and_walk, with_reading};
 use proptest::prelude::*;
@@ -581,5 +582,74 @@ proptest! {
             d.iter().filter(|v| v.constraint == Constraint::OnePosition).count(),
             0
         );
+    }
+}
+
+/// The instance as a loop plan's (`HorizonMode::Loop`: periods read across the wrap).
+fn as_loop(instance: &Instance) -> Instance {
+    let mut i = instance.clone();
+    i.cost.mode = HorizonMode::Loop;
+    i
+}
+
+proptest! {
+    #![proptest_config(omaco_tests::config(256))]
+
+    /// The wrap reading of J1, H, J2 and J (the evaluator's cyclic gaps) is the literal
+    /// one: the lap flown twice from a cold start, its second lap's periods.
+    #[test]
+    fn fast_and_dense_evaluators_agree_on_loops((sc, plan) in scenario_and_walk(), pseed in any::<u64>(), walk in any::<bool>()) {
+        let inst = as_loop(&sc.instance);
+        let plan = if walk { plan } else { random_positions(&inst, pseed) };
+        assert_agree(&inst, &plan)?;
+    }
+
+    /// The checker and the matrix form read a loop's wrap alike: the move from step K to
+    /// step 1, reported at step K + 1, and no common base at step 1.
+    #[test]
+    fn checker_agrees_with_matrix_form_on_loops(seed in any::<u64>(), pseed in any::<u64>(), walk in any::<bool>()) {
+        let sc = RandomScenario::from_seed(seed);
+        let inst = as_loop(&sc.instance);
+        let plan = if walk { random_walk(&sc, pseed) } else { random_positions(&inst, pseed) };
+        let r = check(&inst, &plan);
+        let d = dense_violations(&inst, &plan);
+        prop_assert_eq!(steps(&r.violations, Constraint::OneUavPerNode), steps(&d, Constraint::OneUavPerNode));
+        prop_assert_eq!(r.count(Constraint::Coverage), d.iter().filter(|v| v.constraint == Constraint::Coverage).count());
+        for c in [Constraint::OnePosition, Constraint::Start, Constraint::Motion] {
+            prop_assert_eq!(keys(&r.violations, c), keys(&d, c), "constraint {}", c);
+        }
+    }
+
+    /// Three laps flown back to back, evaluated as one plan of 3K steps from a cold start:
+    /// its periods after the first lap are the loop's, twice, so J1 is the loop's whenever
+    /// the lap visits every node (a cold first period is never longer than the wrap's).
+    #[test]
+    fn three_laps_read_as_one_plan_have_the_loops_periods((sc, plan) in scenario_and_walk()) {
+        let inst = as_loop(&sc.instance);
+        let k = inst.horizon;
+        let mut long = sc.instance.clone();
+        long.horizon = 3 * k;
+        let laps = Plan::new(plan.paths.iter().map(|p| p.repeat(3)).collect());
+        let looped = evaluate(&inst, &plan);
+        let once = evaluate_dense(&long, &laps);
+        for i in 0..inst.task_count {
+            let mut after: Vec<u64> = (k..3 * k)
+                .map(|k0| once.p[(k0, i)])
+                .filter(|&p| p > 0.0)
+                .map(|p| (p / inst.step_seconds).round() as u64)
+                .collect();
+            let mut want: Vec<u64> = looped.per_node[i]
+                .periods
+                .iter()
+                .chain(&looped.per_node[i].periods)
+                .map(|p| (p / inst.step_seconds).round() as u64)
+                .collect();
+            after.sort_unstable();
+            want.sort_unstable();
+            prop_assert_eq!(after, want, "node {}", i);
+        }
+        if looped.per_node.iter().all(|s| s.visits > 0) {
+            prop_assert!(close(costs(&long, &laps).j1, looped.costs.j1));
+        }
     }
 }

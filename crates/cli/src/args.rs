@@ -206,6 +206,8 @@ Examples:
 const CONTINUE_HELP: &str = "\
 Plans K2 more steps from the plan's final state (waiting carried over, UAVs mid-edge
 finish their edge) and writes one plan over all K + K2 steps, the first K the parent's.
+A loop plan ([horizon] mode = \"loop\") is continued by flying its lap again: K2 must be
+a multiple of K, nothing is planned, and the result is a loop plan of the laps.
 
 Example:
   omaco continue plan.json --steps 500 --out next.json";

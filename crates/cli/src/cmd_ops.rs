@@ -76,6 +76,9 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
 
 pub fn cont(a: ContinueArgs) -> Result<ExitCode, Error> {
     let (file, bytes, problem) = load(&a.plan)?;
+    if problem.instance.is_loop() {
+        return laps(&a, &file, &bytes, &problem);
+    }
     let max = omaco_model::scenario::file::MAX_STEPS;
     if problem.instance.horizon + a.steps > max {
         return Err(anyhow!(
@@ -97,6 +100,125 @@ pub fn cont(a: ContinueArgs) -> Result<ExitCode, Error> {
         said,
         |p, planner, seed| replan::continue_plan(&problem, &file.plan(), steps, p, seed, planner),
     )
+}
+
+/// `continue` on a loop plan flies the lap again (`docs/operations.md`): its end state is
+/// its start state, so the only continuation that keeps it a loop is the lap itself.
+/// Nothing is planned; the result is a loop plan of the laps.
+fn laps(
+    a: &ContinueArgs,
+    parent: &PlanFile,
+    bytes: &[u8],
+    problem: &omaco_model::Problem,
+) -> Result<ExitCode, Error> {
+    let k = problem.instance.horizon;
+    let r = &a.run;
+    if r.planner.is_some()
+        || r.seed.is_some()
+        || r.ants.is_some()
+        || r.iterations.is_some()
+        || r.rollouts.is_some()
+    {
+        return Err(anyhow!(
+            "{}: a loop plan is continued by flying its lap again, which plans nothing: drop \
+             --planner, --seed, --ants, --iterations and --rollouts",
+            a.plan.display()
+        ));
+    }
+    if !a.steps.is_multiple_of(k) {
+        return Err(anyhow!(
+            "--steps {}: {} is a loop plan of {k} steps, continued by flying it again: give a \
+             multiple of {k} (--steps {} flies it three times in all)",
+            a.steps,
+            a.plan.display(),
+            2 * k
+        ));
+    }
+    let max = omaco_model::scenario::file::MAX_STEPS;
+    if k + a.steps > max {
+        return Err(anyhow!(
+            "--steps {}: {} steps in all, more than {max}",
+            a.steps,
+            k + a.steps
+        ));
+    }
+    let out = out_path(r, &a.plan, "continued");
+    errors::writable_file(&out, "--out")?;
+    let count = 1 + a.steps / k;
+    let (whole, plan) = replan::lap(problem, &parent.plan(), count)
+        .ok_or_else(|| anyhow!("{}: not a loop plan", a.plan.display()))?;
+    let inst = &whole.instance;
+    let mut file = PlanFile::new(
+        inst,
+        &plan,
+        parent.planner.clone(),
+        parent.metrics.forced_moves * count,
+    );
+    let events = vec![format!("fly the lap {} more time(s)", count - 1)];
+    file.operations = Some(Operations {
+        version: omaco_model::planfile::OPERATIONS_VERSION,
+        mode: Some(omaco_model::HorizonMode::Loop),
+        state: None,
+        parent: Some(Parent {
+            hash: file_hash(bytes),
+            kept: k,
+            events: events.clone(),
+        }),
+    });
+    file.write(&out).map_err(|e| match e {
+        omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
+        other => errors::plan_file(other),
+    })?;
+    let report = omaco_model::check(inst, &plan);
+    // The same laps read once, from a cold start: what a fleet that began cold sees.
+    let mut cold = inst.clone();
+    cold.cost.mode = omaco_model::HorizonMode::Once;
+    let once = omaco_model::costs(&cold, &plan);
+    let m = &file.metrics;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}",
+        if report.violations.is_empty() {
+            "FEASIBLE: the laps pass the checker across every seam"
+        } else {
+            "INFEASIBLE: the laps break a constraint"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "parent        {} ({}, a loop plan of K = {k}, J1 {}, J {})",
+        a.plan.display(),
+        file_hash(bytes),
+        common::cost(parent.metrics.j1),
+        common::cost(parent.metrics.j.unwrap_or(f64::INFINITY)),
+    );
+    let _ = writeln!(
+        s,
+        "laps          {count} (K = {}): the parent's lap flown {count} times, nothing planned",
+        inst.horizon
+    );
+    let _ = writeln!(
+        s,
+        "loop reading  J1 {}  J2 {}  J {}  (periods across every seam and the wrap)",
+        common::cost(m.j1),
+        common::cost(m.j2.unwrap_or(f64::INFINITY)),
+        common::cost(m.j.unwrap_or(f64::INFINITY)),
+    );
+    let _ = writeln!(
+        s,
+        "read once     J1 {}  J2 {}  J {}  (the laps from a cold start, no wrap)",
+        common::cost(once.j1),
+        common::cost(once.j2),
+        common::cost(once.j),
+    );
+    let _ = writeln!(s, "wrote         {}", out.display());
+    common::print(&s)?;
+    Ok(if report.violations.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(PLAN_BROKEN)
+    })
 }
 
 type Load = (PlanFile, Vec<u8>, omaco_model::Problem);

@@ -139,6 +139,13 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         instance.horizon,
         common::secs(instance.step_seconds)
     );
+    if instance.is_loop() {
+        let _ = writeln!(
+            s,
+            "loop          every UAV back at its start at step {} (step 1 of the next lap); periods read across the wrap",
+            instance.horizon + 1
+        );
+    }
     let params = file.planner.params.clone();
     let effort = if colony {
         format!(

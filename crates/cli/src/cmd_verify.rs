@@ -29,6 +29,13 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
     );
     // Plans that continue a flown state or were replanned say so (operations/1).
     if let Some(ops) = &file.operations {
+        if instance.is_loop() {
+            let _ = writeln!(
+                s,
+                "loop          every UAV back at its start at step {} (step 1 of the next lap); periods read across the wrap",
+                file.horizon + 1
+            );
+        }
         if let Some(st) = &ops.state {
             let known = st.waiting_steps.iter().flatten().count();
             let _ = writeln!(

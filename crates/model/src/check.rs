@@ -351,7 +351,7 @@ fn check_wrap(instance: &Instance, plan: &Plan, violations: &mut Vec<Violation>,
         .paths
         .iter()
         .map(|p| {
-            (p.len() == k && k > 0 && p.iter().all(|&v| (v as usize) < n))
+            (k > 0 && p.len() >= k && (p[0] as usize) < n && (p[k - 1] as usize) < n)
                 .then(|| (p[k - 1], p[0]))
         })
         .collect();

@@ -89,7 +89,16 @@ pub fn evaluate_dense(instance: &Instance, plan: &Plan) -> DenseEvaluation {
         return evaluate_dense_loop(instance, plan);
     }
     let (y, occ, x, f, p) = recursions(instance, plan);
-    from_matrices(instance, y, occ, x, f, p)
+    let tails = last_row(&f);
+    from_matrices(instance, y, occ, x, f, p, tails)
+}
+
+/// f_{K,i} per task node (0 when K = 0).
+fn last_row(f: &Mat<f64>) -> Vec<f64> {
+    let k = f.nrows();
+    (0..f.ncols())
+        .map(|i| if k == 0 { 0.0 } else { f[(k - 1, i)] })
+        .collect()
 }
 
 /// A loop plan, literally: the lap flown twice from a cold start, (7) and (9) run over
@@ -103,12 +112,20 @@ fn evaluate_dense_loop(instance: &Instance, plan: &Plan) -> DenseEvaluation {
     let doubled = Plan::new(
         plan.paths
             .iter()
-            .map(|p| p.iter().chain(p.iter()).copied().collect())
+            .map(|p| {
+                // Steps 1..=K only; a short path leaves its missing rows empty in both laps.
+                (0..2 * k_max)
+                    .map(|t| p.get(t % k_max).copied().unwrap_or(u32::MAX))
+                    .collect()
+            })
             .collect(),
     );
     let (y2, occ2, x2, f2, p2) = recursions(&twice, &doubled);
     let lap = |m: &Mat<f64>, from: usize| Mat::<f64>::from_fn(k_max, m.ncols(), |k, i| m[(from + k, i)]);
     let y = y2.iter().map(|ym| lap(ym, 0)).collect();
+    // The open interval after a node's last visit of the lap: the first lap's f_K (the
+    // second's would count a never-visited node from the first lap's step 1).
+    let tails = last_row(&lap(&f2, 0));
     from_matrices(
         instance,
         y,
@@ -116,6 +133,7 @@ fn evaluate_dense_loop(instance: &Instance, plan: &Plan) -> DenseEvaluation {
         lap(&x2, 0),
         lap(&f2, k_max),
         lap(&p2, k_max),
+        tails,
     )
 }
 
@@ -166,6 +184,7 @@ fn from_matrices(
     x: Mat<f64>,
     f: Mat<f64>,
     p: Mat<f64>,
+    tails: Vec<f64>,
 ) -> DenseEvaluation {
     let k_max = instance.horizon;
     let n = instance.task_count;
@@ -174,9 +193,6 @@ fn from_matrices(
     // sum_k x_{k,i}: a row of ones times X.
     let col_sums = Row::<f64>::ones(k_max) * &x;
     let visits: Vec<u32> = (0..n).map(|i| col_sums[i].round() as u32).collect();
-    let tails: Vec<f64> = (0..n)
-        .map(|i| if k_max == 0 { 0.0 } else { f[(k_max - 1, i)] })
-        .collect();
 
     let periods: Vec<Vec<f64>> = (0..n)
         .map(|i| (0..k_max).map(|k| p[(k, i)]).filter(|&v| v > 0.0).collect())

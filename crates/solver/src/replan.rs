@@ -9,7 +9,7 @@
 //! horizon, on an instance whose spans say which UAV flies when; the model's checker
 //! verifies it across the seam like any plan.
 
-use omaco_model::{Instance, Plan, Problem, Span, State, state_at};
+use omaco_model::{HorizonMode, Instance, Plan, Problem, Span, State, state_at};
 
 use crate::{Error, Observer, Outcome, Planner};
 
@@ -185,6 +185,10 @@ pub fn split(
         return Err(ReplanError::NoFleet { at });
     }
     let mut whole = problem.clone();
+    // An event or a plan beyond the lap breaks a loop: the result is an ordinary plan
+    // (`lap` flies a loop again instead).
+    whole.instance.cost.mode = HorizonMode::Once;
+    whole.scenario.cost.mode = HorizonMode::Once;
     let wi: &mut Instance = &mut whole.instance;
     wi.horizon = horizon;
     wi.periods = periods.clone();
@@ -195,6 +199,8 @@ pub fn split(
     whole.scenario.periods = periods.clone();
 
     let mut rest = problem.clone();
+    rest.instance.cost.mode = HorizonMode::Once;
+    rest.scenario.cost.mode = HorizonMode::Once;
     let ri = &mut rest.instance;
     ri.horizon = horizon - at + 1;
     ri.periods = periods.clone();
@@ -313,4 +319,20 @@ pub fn keep_old_paths(
         })
         .collect();
     Ok((whole, Plan::new(paths)))
+}
+
+/// A loop plan flown `laps` times back to back (`HorizonMode::Loop`: every UAV is back at
+/// its start at step K + 1, so lap two begins where lap one began): a loop plan of
+/// `laps` · K steps whose cyclic reading is the lap's. No planning: `omaco continue` on a
+/// loop plan. `None` when the plan is no loop plan or `laps` is 0.
+pub fn lap(problem: &Problem, plan: &Plan, laps: usize) -> Option<(Problem, Plan)> {
+    let inst = &problem.instance;
+    if !inst.is_loop() || laps == 0 || inst.spans.is_some() || inst.state.is_some() {
+        return None;
+    }
+    let mut whole = problem.clone();
+    whole.instance.horizon = inst.horizon * laps;
+    whole.scenario.steps = whole.instance.horizon;
+    let paths = plan.paths.iter().map(|p| p.repeat(laps)).collect();
+    Some((whole, Plan::new(paths)))
 }
