@@ -12,7 +12,8 @@
 //! - `quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]`:
 //!   every planner on maps, paper scenarios and generated sites, written to
 //!   `docs/quality.md` (`omaco_repro::quality`).
-//! - `operations [--quick]`: the fault-injection suite (replanning), into
+//! - `operations [--quick] [--loops]`: the fault-injection suite (replanning) and the
+//!   loop table (`--loops`: that table alone), into
 //!   `docs/operations.md`.
 
 use std::path::{Path, PathBuf};
@@ -40,7 +41,7 @@ fn usage() -> &'static str {
      docs\n  \
      sizing [--check] [-- FLAGS]\n  \
      quality [--seeds N] [--planners a,b] [--candidate NAME] [--quick] [--out DIR]\n  \
-     operations [--quick]\n"
+     operations [--quick] [--loops]\n"
 }
 
 fn main() -> Result<()> {

@@ -10,7 +10,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use omaco_model::{Plan, Problem, Scenario, SolverTable, check, evaluate, state_at};
+use omaco_model::{
+    HorizonMode, Plan, Problem, Scenario, SolverTable, check, evaluate, looping, state_at,
+};
 use omaco_repro::generate::{Kind, Spec, generate};
 use omaco_solver::replan::{self, Event};
 use omaco_solver::{Silent, by_name};
@@ -94,6 +96,10 @@ fn sites(quick: bool) -> Result<Vec<(String, Scenario)>> {
 
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
     let quick = args.iter().any(|a| a == "--quick");
+    loops(root, quick)?;
+    if args.iter().any(|a| a == "--loops") {
+        return Ok(());
+    }
     let started = Instant::now();
     let mut rows = Vec::new();
     for (site, scenario) in sites(quick)? {
@@ -314,6 +320,191 @@ fn render(rows: &[Row], quick: bool, secs: f64) -> String {
             if r.seam { "yes" } else { "NO" },
             r.keep_j.map_or("-".into(), f),
             f(r.cold_j)
+        );
+    }
+    s
+}
+
+const LOOPS_BEGIN: &str = "<!-- loops:begin (cargo xtask operations) -->";
+const LOOPS_END: &str = "<!-- loops:end -->";
+
+/// Seeds of the loop table.
+const LOOP_SEEDS: u64 = 10;
+
+/// `site` as a loop (`[horizon] mode = "loop"`): a loop has no common base, so UAV 1 keeps
+/// the scenario's first start and the others start where `with_fleet` puts them; the
+/// horizon is the first from `steps` on that a closed walk of every start takes.
+fn loop_site(site: &Scenario, steps: usize) -> Result<Scenario> {
+    let mut one = site.clone();
+    one.starts.truncate(1);
+    one.shared_start = false;
+    let mut s = one.with_fleet(site.uav_count())?;
+    s.cost.mode = HorizonMode::Loop;
+    let p = s.problem()?;
+    let g = &p.graph;
+    let arcs: Vec<Vec<(usize, u64)>> = (0..g.task_count() as u32)
+        .map(|i| {
+            g.arcs(i)
+                .iter()
+                .map(|a| (a.to as usize, a.segments as u64))
+                .collect()
+        })
+        .collect();
+    s.steps = (steps..steps + 64)
+        .find(|&k| {
+            s.starts
+                .iter()
+                .all(|&st| looping::closed_walk(&arcs, st, k).is_ok())
+        })
+        .context("no loop length near the horizon")?;
+    // The file checks of a loop scenario (distinct starts, closed walks) once more.
+    Ok(Scenario::from_toml_str(&s.to_toml_string(), &s.name)?)
+}
+
+struct LoopRow {
+    site: String,
+    planner: &'static str,
+    k: usize,
+    /// Per seed: J1 and J of one lap (cyclic reading), of three laps read once from a
+    /// cold start, of three laps with the wrap; whether the three laps pass the checker.
+    lap: Vec<(f64, f64)>,
+    three_once: Vec<(f64, f64)>,
+    three_loop: Vec<(f64, f64)>,
+    clean: usize,
+}
+
+/// The loop table of `docs/operations.md`: per site and planner, over seeds, J1 and J of
+/// one lap and of three laps flown back to back (read once from a cold start, and with the
+/// wrap), and the share of seeds whose three laps have J1 = 0 across both seams.
+fn loops(root: &Path, quick: bool) -> Result<()> {
+    let started = Instant::now();
+    let steps = if quick { 200 } else { 500 };
+    let seeds = if quick { 3 } else { LOOP_SEEDS };
+    let c10 = Scenario::builtin("paper-complete-10").context("builtin")?;
+    let i15 = Scenario::builtin("paper-incomplete-15").context("builtin")?;
+    let geo = generate(&Spec::new(Kind::Geometric, 20, 4, steps, 7))?;
+    let mut rows = Vec::new();
+    for (name, site) in [
+        ("paper-complete-10", c10),
+        ("paper-incomplete-15", i15),
+        ("geometric-20 (seed 7)", geo),
+    ] {
+        let s = loop_site(&site, steps)?;
+        let p = s.problem()?;
+        let k = p.instance.horizon;
+        let labels: Vec<&str> = s
+            .starts
+            .iter()
+            .map(|&i| p.instance.labels[i].as_str())
+            .collect();
+        let site = format!("{name}, {} UAVs from {}", s.uav_count(), labels.join(", "));
+        for &planner in PLANNERS {
+            let mut row = LoopRow {
+                site: site.clone(),
+                planner,
+                k,
+                lap: Vec::new(),
+                three_once: Vec::new(),
+                three_loop: Vec::new(),
+                clean: 0,
+            };
+            let planner_box = by_name(planner, &SolverTable::default())?;
+            for seed in 1..=seeds {
+                let plan = planner_box.plan(&p, seed, &mut Silent)?.plan;
+                row.lap.push(j_of(&p, &plan));
+                let (three, laps) = replan::lap(&p, &plan, 3).context("a loop plan")?;
+                row.three_loop.push(j_of(&three, &laps));
+                let mut once = three.clone();
+                once.instance.cost.mode = HorizonMode::Once;
+                row.three_once.push(j_of(&once, &laps));
+                let r = check(&three.instance, &laps);
+                let r_once = check(&once.instance, &laps);
+                if r.violations.is_empty()
+                    && r.swaps.is_empty()
+                    && r_once.violations.is_empty()
+                    && r_once.swaps.is_empty()
+                {
+                    row.clean += 1;
+                }
+            }
+            rows.push(row);
+        }
+    }
+    let page = render_loops(&rows, quick, started.elapsed().as_secs_f64());
+    let path = root.join("docs").join("operations.md");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
+    let (Some(b), Some(e)) = (text.find(LOOPS_BEGIN), text.find(LOOPS_END)) else {
+        anyhow::bail!(
+            "{}: markers {LOOPS_BEGIN} / {LOOPS_END} not found",
+            path.display()
+        );
+    };
+    let new = format!("{}{LOOPS_BEGIN}\n{page}{}", &text[..b], &text[e..]);
+    std::fs::write(&path, new).with_context(|| format!("{}", path.display()))?;
+    println!("wrote {} ({} loop rows)", path.display(), rows.len());
+    Ok(())
+}
+
+fn mean(v: &[(f64, f64)], pick: impl Fn(&(f64, f64)) -> f64) -> f64 {
+    v.iter().map(pick).sum::<f64>() / v.len().max(1) as f64
+}
+
+fn render_loops(rows: &[LoopRow], quick: bool, secs: f64) -> String {
+    let mut s = String::new();
+    let seeds = rows.first().map_or(0, |r| r.lap.len());
+    let _ = writeln!(
+        s,
+        "\nGenerated by `cargo xtask operations{}` ({secs:.0} s; seeds 1..={seeds}; each \
+         planner at its default effort: omaco and omaco-ls 15 ants x 200 iterations or as \
+         many constructions, as `omaco solve` runs them). Means over the seeds; J is +inf where a node's \
+         periods are all equal (J2 infinite), and a mean with one such seed is inf.\n",
+        if quick { " --quick" } else { "" }
+    );
+    let target: Vec<&LoopRow> = rows
+        .iter()
+        .filter(|r| r.site.starts_with("paper-complete-10"))
+        .collect();
+    let _ = writeln!(
+        s,
+        "**Target** (a loop plan of paper-complete-10 flown three laps has J1 = 0 across both \
+         seams in most seeds):\n"
+    );
+    for r in &target {
+        let zero = r.three_once.iter().filter(|c| c.0 == 0.0).count();
+        let _ = writeln!(
+            s,
+            "- {}: {zero} of {} seeds — {}",
+            r.planner,
+            r.three_once.len(),
+            if 2 * zero > r.three_once.len() {
+                "holds"
+            } else {
+                "does not hold"
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n| site | planner | K | J1, one lap | J, one lap | J1, 3 laps read once | J, 3 laps read once | J1, 3 laps with the wrap | J, 3 laps with the wrap | seeds with J1 = 0 across both seams | 3 laps clean |"
+    );
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in rows {
+        let zero = r.three_once.iter().filter(|c| c.0 == 0.0).count();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {zero} of {} | {} of {} |",
+            r.site,
+            r.planner,
+            r.k,
+            f(mean(&r.lap, |c| c.0)),
+            f(mean(&r.lap, |c| c.1)),
+            f(mean(&r.three_once, |c| c.0)),
+            f(mean(&r.three_once, |c| c.1)),
+            f(mean(&r.three_loop, |c| c.0)),
+            f(mean(&r.three_loop, |c| c.1)),
+            r.three_once.len(),
+            r.clean,
+            r.lap.len()
         );
     }
     s

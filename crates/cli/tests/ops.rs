@@ -147,3 +147,94 @@ fn bad_events_exit_2_with_the_reason() {
     let out = run(dir.path(), &["continue", "missing.json", "--steps", "5"]);
     assert_eq!(out.code, 2);
 }
+
+/// paper-complete-10 as a loop with three distinct starts, written into `dir`.
+fn loop_scenario(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(COMPLETE).unwrap();
+    let text = text
+        .replace("start = \"1\"", "starts = [\"1\", \"6\", \"8\"]")
+        .replace("steps = 500", "steps = 500\nmode = \"loop\"");
+    std::fs::write(dir.join("loop.toml"), &text).unwrap();
+    std::fs::write(
+        dir.join("base.toml"),
+        text.replace("starts = [\"1\", \"6\", \"8\"]", "start = \"1\""),
+    )
+    .unwrap();
+    "loop.toml".into()
+}
+
+#[test]
+fn a_loop_plan_closes_verifies_and_laps() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = loop_scenario(dir.path());
+    ok(
+        dir.path(),
+        &[
+            "solve",
+            &scenario,
+            "--planner",
+            "omaco",
+            "--ants",
+            "3",
+            "--iterations",
+            "3",
+            "--quiet",
+            "--out",
+            "loop.json",
+        ],
+    );
+    let file = PlanFile::read(&dir.path().join("loop.json")).unwrap();
+    let ops = file.operations.as_ref().expect("a loop plan says so");
+    assert_eq!(ops.mode, Some(omaco_model::HorizonMode::Loop));
+    for u in &file.uavs {
+        let last = *u.path.last().unwrap();
+        assert!(file.edges.contains(&[last.min(u.start), last.max(u.start)]));
+    }
+    ok(dir.path(), &["verify", "loop.json"]);
+    let out = ok(
+        dir.path(),
+        &[
+            "continue",
+            "loop.json",
+            "--steps",
+            "1000",
+            "--out",
+            "three.json",
+        ],
+    );
+    assert!(out.stdout.starts_with("FEASIBLE"), "{}", out.stdout);
+    let three = PlanFile::read(&dir.path().join("three.json")).unwrap();
+    assert_eq!(three.horizon, 1500);
+    assert_eq!(three.metrics.j1, file.metrics.j1);
+    assert_eq!(three.uavs[0].path[..500], file.uavs[0].path[..]);
+    assert_eq!(three.uavs[0].path[1000..], file.uavs[0].path[..]);
+    ok(dir.path(), &["verify", "three.json"]);
+    // Not a whole number of laps, a planner for what plans nothing, a shared base.
+    for args in [
+        vec!["continue", "loop.json", "--steps", "300"],
+        vec![
+            "continue",
+            "loop.json",
+            "--steps",
+            "500",
+            "--planner",
+            "omaco",
+        ],
+        vec!["solve", "base.toml"],
+    ] {
+        let out = run(dir.path(), &args);
+        assert_eq!(out.code, 2, "{args:?}: {out:?}");
+    }
+    // A lap whose last move does not lead home fails verify (the wrap is a move).
+    let mut broken = file.clone();
+    let k = broken.horizon;
+    broken.uavs[0].path[k - 1] = broken.uavs[0].start;
+    std::fs::write(
+        dir.path().join("broken.json"),
+        serde_json::to_string(&broken).unwrap(),
+    )
+    .unwrap();
+    let out = run(dir.path(), &["verify", "broken.json"]);
+    assert_eq!(out.code, 1, "{out:?}");
+    assert!(out.stdout.contains("step 501"), "{}", out.stdout);
+}

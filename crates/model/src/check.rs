@@ -331,7 +331,12 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
 /// step 1 of the next lap, obeys (6) like any move, and no two UAVs swap on it. (2) at
 /// step K + 1 is (2) at step 1, checked with the lap (no common base in a loop). Reported
 /// at step K + 1.
-fn check_wrap(instance: &Instance, plan: &Plan, violations: &mut Vec<Violation>, swaps: &mut Vec<Swap>) {
+fn check_wrap(
+    instance: &Instance,
+    plan: &Plan,
+    violations: &mut Vec<Violation>,
+    swaps: &mut Vec<Swap>,
+) {
     let k = instance.horizon;
     let n = instance.node_count();
     let wrap = k + 1;

@@ -121,7 +121,8 @@ fn evaluate_dense_loop(instance: &Instance, plan: &Plan) -> DenseEvaluation {
             .collect(),
     );
     let (y2, occ2, x2, f2, p2) = recursions(&twice, &doubled);
-    let lap = |m: &Mat<f64>, from: usize| Mat::<f64>::from_fn(k_max, m.ncols(), |k, i| m[(from + k, i)]);
+    let lap =
+        |m: &Mat<f64>, from: usize| Mat::<f64>::from_fn(k_max, m.ncols(), |k, i| m[(from + k, i)]);
     let y = y2.iter().map(|ym| lap(ym, 0)).collect();
     // The open interval after a node's last visit of the lap: the first lap's f_K (the
     // second's would count a never-visited node from the first lap's step 1).

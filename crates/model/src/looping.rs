@@ -75,9 +75,7 @@ impl Homeward {
                 .collect();
             let full = g > 0
                 && (0..n).all(|u| {
-                    dist[u] == u64::MAX
-                        || !(r as u64 + h.residue[u]).is_multiple_of(g)
-                        || row[u]
+                    dist[u] == u64::MAX || !(r as u64 + h.residue[u]).is_multiple_of(g) || row[u]
                 });
             h.table.extend_from_slice(&row);
             h.bound = r;
@@ -250,10 +248,7 @@ mod tests {
         }
         let square = &graphs[0];
         assert_eq!(Homeward::new(square, 0, 100).period(), 2);
-        assert_eq!(
-            closed_walk(square, 0, 7),
-            Err(NoLoop::Period { period: 2 })
-        );
+        assert_eq!(closed_walk(square, 0, 7), Err(NoLoop::Period { period: 2 }));
         assert_eq!(closed_walk(square, 0, 8), Ok(()));
         assert_eq!(
             closed_walk(&graphs[2], 0, 2),

@@ -1166,11 +1166,10 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
     // [cost]
     let mut cost = CostSettings::default();
     if let Some(mode) = &horizon.mode {
-        cost.mode =
-            HorizonMode::parse(mode.get_ref()).ok_or_else(|| ScenarioError::BadMode {
-                at: src.spanned("horizon.mode", mode),
-                value: mode.get_ref().clone(),
-            })?;
+        cost.mode = HorizonMode::parse(mode.get_ref()).ok_or_else(|| ScenarioError::BadMode {
+            at: src.spanned("horizon.mode", mode),
+            value: mode.get_ref().clone(),
+        })?;
     }
     if let Some(raw_cost) = &raw.cost {
         let raw_cost = raw_cost.get_ref();
@@ -1278,7 +1277,10 @@ fn convert(src: &Source<'_>, raw: RawFile) -> Result<Scenario, ScenarioError> {
     };
     check_whole(&topology, segment_length, &starts, steps, &spots)?;
     if cost.mode == HorizonMode::Loop {
-        let mode_at = horizon.mode.as_ref().map(|m| src.spanned("horizon.mode", m));
+        let mode_at = horizon
+            .mode
+            .as_ref()
+            .map(|m| src.spanned("horizon.mode", m));
         check_loop(&topology, segment_length, &starts, steps, &spots, mode_at)?;
     }
 
