@@ -237,13 +237,14 @@ pub enum ScenarioError {
         first: usize,
         second: usize,
     },
-    #[error("{at}no loop of {steps} steps leaves start {id:?} of UAV {uav} and comes back: {why}")]
+    #[error(
+        "{at}no loop of {} steps leaves start {:?} of UAV {} and comes back: {}",
+        .failure.steps, .failure.id, .failure.uav, .failure.why
+    )]
     NoLoop {
         at: Location,
-        steps: usize,
-        id: String,
-        uav: usize,
-        why: String,
+        /// Boxed: the error type stays small for the common variants.
+        failure: Box<LoopFailure>,
     },
     #[error("{at}weight must be in [0, 1], found {}", number(*.value))]
     BadWeight { at: Location, value: f64 },
@@ -892,6 +893,17 @@ pub(crate) fn check_whole(
     Ok(())
 }
 
+/// Why a loop scenario's lap cannot close from a start (`ScenarioError::NoLoop`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LoopFailure {
+    pub steps: usize,
+    /// The start's node id.
+    pub id: String,
+    /// 1-based.
+    pub uav: usize,
+    pub why: String,
+}
+
 /// A loop scenario (`[horizon] mode = "loop"`): every UAV has a start of its own, and a
 /// closed walk of exactly K segments leaves it and comes back (`crate::looping`).
 pub(crate) fn check_loop(
@@ -934,10 +946,12 @@ pub(crate) fn check_loop(
                 at: mode_at
                     .clone()
                     .unwrap_or_else(|| spots.at("horizon.steps", spots.steps)),
-                steps,
-                id: topology.nodes()[s].id.clone(),
-                uav: m + 1,
-                why: why.to_string(),
+                failure: Box::new(LoopFailure {
+                    steps,
+                    id: topology.nodes()[s].id.clone(),
+                    uav: m + 1,
+                    why: why.to_string(),
+                }),
             });
         }
     }
