@@ -721,24 +721,42 @@ struct Slot<'a> {
 type Focus = (u32, u32, u32, u32);
 
 /// The overdue gaps of a plan (`paths` flat, UAV after UAV): the 0-based steps of two
-/// consecutive visits of a task node, the start k = 1 counting as one for every node,
-/// further apart than its period (equation (9) against T_i), into `out` (any UAV).
+/// consecutive visits of a task node further apart than its period (equation (9) against
+/// T_i), into `out` (any UAV). At a cold start k = 1 counts as a visit of every node; in a
+/// loop plan the gap across the wrap (from a node's last visit to its first of the next
+/// lap, `docs/operations.md`) counts instead, as its two ends: after the last visit and
+/// before the first.
 fn overdue_gaps(problem: &Problem, paths: &[u32], last: &mut Vec<u32>, out: &mut Vec<Focus>) {
     let inst = &problem.instance;
     let k = inst.horizon;
+    let looped = inst.is_loop();
+    let over = |steps: u32, i: usize| steps as f64 * inst.step_seconds > inst.periods[i];
     last.clear();
-    last.resize(inst.task_count, 0);
+    last.resize(inst.task_count, if looped { NONE } else { 0 });
+    let mut first = vec![NONE; if looped { inst.task_count } else { 0 }];
     out.clear();
-    for t in 1..k {
+    for t in (if looped { 0 } else { 1 })..k {
         for path in paths.chunks(k) {
             let i = path[t];
             if problem.graph.is_task(i) {
                 let from = last[i as usize];
-                if (t as u32 - from) as f64 * inst.step_seconds > inst.periods[i as usize] {
+                if from == t as u32 {
+                    continue; // two UAVs on one node at k = 1 (a common start)
+                }
+                if from == NONE {
+                    first[i as usize] = t as u32;
+                } else if over(t as u32 - from, i as usize) {
                     out.push((from, t as u32, NONE, i));
                 }
                 last[i as usize] = t as u32;
             }
+        }
+    }
+    for (i, &f) in first.iter().enumerate() {
+        let l = last[i];
+        if f != NONE && over(k as u32 - l + f, i) {
+            out.push((l, k as u32, NONE, i as u32));
+            out.push((0, f.max(1), NONE, i as u32));
         }
     }
 }
@@ -1158,6 +1176,71 @@ mod tests {
         }
         assert!(seen_overdue, "the random plans should miss some period");
     }
+    #[test]
+    fn overdue_gaps_of_a_loop_plan_include_the_wrap() {
+        let text = include_str!("../../../../configs/scenarios/paper-complete-10.toml");
+        let mut s = omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml").unwrap();
+        s.starts.truncate(1);
+        s.shared_start = false;
+        let mut s = s.with_fleet(3).unwrap();
+        s.cost.mode = omaco_model::HorizonMode::Loop;
+        let p = omaco_model::Scenario::from_toml_str(&s.to_toml_string(), "loop")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let inst = &p.instance;
+        let k = inst.horizon;
+        let (mut last, mut gaps) = (Vec::new(), Vec::new());
+        let mut seen_wrap = false;
+        for (name, seed) in [("random", 1), ("random", 2), ("greedy-overdue", 1)] {
+            let out = with_rollouts(name, 1)
+                .unwrap()
+                .plan(&p, seed, &mut Silent)
+                .unwrap();
+            overdue_gaps(&p, &out.plan.paths.concat(), &mut last, &mut gaps);
+            // Independently: each node's visit steps as a cycle of K steps.
+            let mut j1: f64 = 0.0;
+            let mut wraps = 0;
+            let mut overdue_nodes = Vec::new();
+            for i in 0..inst.task_count as u32 {
+                let steps: Vec<usize> = (0..k)
+                    .filter(|&t| out.plan.paths.iter().any(|q| q[t] == i))
+                    .collect();
+                let period = inst.periods[i as usize];
+                for (n, &t) in steps.iter().enumerate() {
+                    let gap = if n == 0 {
+                        k - steps[steps.len() - 1] + t
+                    } else {
+                        t - steps[n - 1]
+                    } as f64
+                        * inst.step_seconds;
+                    if gap > period {
+                        j1 = j1.max((gap - period) / period);
+                        wraps += (n == 0) as usize;
+                        if overdue_nodes.last() != Some(&i) {
+                            overdue_nodes.push(i);
+                        }
+                    }
+                }
+            }
+            // Each overdue wrap is two windows: after the last visit and before the first.
+            let at_end = gaps.iter().filter(|g| g.1 == k as u32).count();
+            assert_eq!(at_end, wraps, "{name} {seed}");
+            // The nodes of the windows are the nodes that miss a period.
+            let mut nodes: Vec<u32> = gaps.iter().map(|g| g.3).collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            assert_eq!(nodes, overdue_nodes, "{name} {seed}");
+            assert!(
+                (j1 - out.costs.j1).abs() < 1e-9,
+                "{name} {seed}: {j1} vs {}",
+                out.costs.j1
+            );
+            seen_wrap |= wraps > 0;
+        }
+        assert!(seen_wrap, "some plan should miss a period across the wrap");
+    }
+
     /// The task nodes of `path` from step `from` on, in order.
     fn route_after(p: &Problem, path: &[u32], from: usize) -> Vec<u32> {
         path[from..]
