@@ -198,7 +198,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
                 format!("< {:.0} GiB", mem_target / 1024.0)
             },
             measured: format!("{:.0} MiB", rss_kib / 1024.0),
-            spread: "VmHWM of the child".into(),
+            spread: "VmHWM of the child from the solve's start".into(),
             pass: (!mem_target.is_nan()).then_some(rss_kib < mem_target * 1024.0),
         });
     }
@@ -295,7 +295,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
 }
 
 /// The scale case, run as `xtask bench-child N M K Z NC [PLANNER]` on two threads: prints
-/// wall ms, VmHWM KiB and generation ms. PLANNER is `omaco` (Z ants, N_c iterations, the
+/// wall ms, VmHWM KiB (from the solve's start), generation ms and the plan's fingerprint. PLANNER is `omaco` (Z ants, N_c iterations, the
 /// default) or a planner of the library with Z × N_c constructions.
 pub fn child(args: &[String]) -> Result<()> {
     let num = |i: usize| -> Result<usize> {
@@ -308,7 +308,12 @@ pub fn child(args: &[String]) -> Result<()> {
     let t = Instant::now();
     let s = generate(&Spec::new(Kind::Geometric, n, m, k, 1))?;
     let problem = s.problem()?;
+    drop(s);
     let gen_ms = t.elapsed().as_secs_f64() * 1e3;
+    // The peak memory of the solve, not of the generator (whose site derivation holds an
+    // N × N table of steps, 800 MB at 10,000 nodes): "5" resets VmHWM to the current
+    // resident set (Linux >= 4.0; where it fails, the peak includes the generator).
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
     let name = args.get(5).map_or("omaco", String::as_str);
     let planner: Box<dyn Planner> = if name == "omaco" {
         Box::new(omaco(ColonyParams {
@@ -334,7 +339,16 @@ pub fn child(args: &[String]) -> Result<()> {
         .find(|l| l.starts_with("VmHWM:"))
         .and_then(|l| l.split_whitespace().nth(1))
         .unwrap_or("0");
-    println!("{wall} {hwm} {gen_ms}");
+    // A fingerprint of the plan (FNV-1a over the paths): two builds that print the same
+    // make the same plan.
+    let mut h = 0xcbf29ce484222325u64;
+    for p in &out.plan.paths {
+        for &v in p {
+            h = (h ^ v as u64).wrapping_mul(0x100000001b3);
+        }
+        h = (h ^ 0xff).wrapping_mul(0x100000001b3);
+    }
+    println!("{wall} {hwm} {gen_ms} {h:016x}");
     Ok(())
 }
 

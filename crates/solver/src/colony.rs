@@ -344,7 +344,9 @@ pub struct ColonyRun<'p> {
     slots: Vec<Slot>,
     stamp: Vec<u64>,
     best: Option<(Costs, BuildStats)>,
-    best_paths: Vec<u32>,
+    /// The builder of the best construction so far, swapped out of its slot (its paths
+    /// are written once, at the end, from its log), and a spare for that slot.
+    best_builder: Builder,
     history: History,
 }
 
@@ -390,15 +392,16 @@ impl<'p> ColonyRun<'p> {
         }
         let eta_max = eta.iter().copied().fold(0.0, f64::max);
         let eta_beta = eta.iter().map(|e| (e / eta_max).powf(p.beta)).collect();
+        // Only the best ant's paths are ever read: the others are never written.
+        let deferred = || {
+            let mut builder = Builder::new(problem);
+            builder.defer_paths();
+            builder
+        };
         let slots = (0..p.ants)
-            .map(|_| {
-                // Only the best ant's paths are ever read: the others are never written.
-                let mut builder = Builder::new(problem);
-                builder.defer_paths();
-                Slot {
-                    builder,
-                    costs: Costs::combine(0.0, 0.0, 1.0),
-                }
+            .map(|_| Slot {
+                builder: deferred(),
+                costs: Costs::combine(0.0, 0.0, 1.0),
             })
             .collect();
         Ok(ColonyRun {
@@ -417,7 +420,7 @@ impl<'p> ColonyRun<'p> {
             slots,
             stamp: vec![u64::MAX; layers * edges],
             best: None,
-            best_paths: vec![0; inst.uav_count() * inst.horizon],
+            best_builder: deferred(),
             history: History::default(),
             config: cfg,
         }
@@ -489,7 +492,8 @@ impl<'p> ColonyRun<'p> {
             slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
         });
         // Sequential, in ant order: the result never depends on the thread count.
-        for slot in &mut self.slots {
+        let mut winner = None;
+        for (z, slot) in self.slots.iter().enumerate() {
             let s = slot.builder.stats();
             self.history.forced_total += s.forced;
             self.history.constructions += 1;
@@ -499,12 +503,16 @@ impl<'p> ColonyRun<'p> {
                 .is_none_or(|(c, bs)| better(&slot.costs, &s, c, bs))
             {
                 self.best = Some((slot.costs, s));
-                slot.builder.write_paths(problem);
-                self.best_paths.copy_from_slice(slot.builder.flat_paths());
+                winner = Some(z);
             }
         }
         self.iteration += 1;
         self.deposit();
+        if let Some(z) = winner {
+            // The new best keeps its builder (no copy of its plan: K · M positions); the
+            // slot flies its next ant with the old best's buffers.
+            std::mem::swap(&mut self.slots[z].builder, &mut self.best_builder);
+        }
         let best_j = self.best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
         self.history.best_per_iteration.push(best_j);
         best_j
@@ -544,8 +552,9 @@ impl<'p> ColonyRun<'p> {
     }
 
     /// The best plan found and the run's history.
-    pub fn finish(self) -> Outcome {
+    pub fn finish(mut self) -> Outcome {
         let k = self.problem.instance.horizon;
+        self.best_builder.write_paths(self.problem);
         let (costs, stats) = self.best.expect("finish after at least one iteration");
         let mut history = self.history;
         history.best_iteration = History::iteration_of_best(&history.best_per_iteration, costs.j);
@@ -554,7 +563,13 @@ impl<'p> ColonyRun<'p> {
         history.taboo_released = stats.taboo_released;
         history.lock_released = stats.lock_released;
         Outcome {
-            plan: Plan::new(self.best_paths.chunks(k).map(<[u32]>::to_vec).collect()),
+            plan: Plan::new(
+                self.best_builder
+                    .flat_paths()
+                    .chunks(k)
+                    .map(<[u32]>::to_vec)
+                    .collect(),
+            ),
             costs,
             history,
         }
