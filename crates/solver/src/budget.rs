@@ -22,6 +22,14 @@
 //! all-pairs shortest paths by Floyd–Warshall, `markov`'s eigendecompositions; `omaco-ls`
 //! through its `cyclic` seed) add N³ [`NS_PER_DENSE_CUBE`] and N² [`BYTES_PER_DENSE_SQUARE`].
 //!
+//! Planners that fly `cyclic`'s walk (`cyclic` itself, `omaco-ls` through its plain and
+//! rocking walk seeds) also search the ways onto the walk, layer by layer over the steps
+//! (`cyclic`'s timed entry search): once per UAV at the start, up to the steps in which
+//! every phase has a way (about [`ENTRY_LAYERS_PER_DIAMETER`] times √N · s̄, at most one
+//! round S ≈ [`WALK_STEPS_PER_NODE`] · N · s̄), and at each re-join (a share
+//! [`REJOINS_PER_DECISION`] of the decisions of each walk construction), up to S / M steps;
+//! a layer costs at most [`NS_PER_ENTRY_NODE`] per task node.
+//!
 //! A colony iteration also refreshes τ^α η^β over every layer: [`NS_PER_LAYER_ARC`] per
 //! arc and layer. Memory: the pheromone (per-UAV layers hold M × (3 × edges + arcs) f64s —
 //! what aborted a 300 × 300 grid with 1,000 UAVs), one builder per parallel slot (its M × K
@@ -48,6 +56,19 @@ pub const NS_PER_CANDIDATE: f64 = 60.0;
 pub const NS_PER_DEAD_END_UAV: f64 = 10.0;
 /// Nanoseconds per arc and pheromone layer of a colony iteration (refresh and deposit).
 pub const NS_PER_LAYER_ARC: f64 = 6.0;
+
+/// Nanoseconds per task node and step of `cyclic`'s timed entry search (the node's arcs
+/// and the walk positions on it; calibrated on a 1,000-node geometric site, release).
+pub const NS_PER_ENTRY_NODE: f64 = 1.0;
+/// Steps of one round of `cyclic`'s walk per task node and mean segments of an edge (a
+/// 1,000-node geometric site: 14,131 steps at s̄ 4.7, about 3).
+pub const WALK_STEPS_PER_NODE: f64 = 3.0;
+/// The steps of the start's entry search, per √N · s̄ (the site's diameter, about): 800
+/// steps on the 1,000-node geometric site, where √N · s̄ = 149.
+pub const ENTRY_LAYERS_PER_DIAMETER: f64 = 6.0;
+/// Re-joins (a refused arc: a new entry search) per decision of a walk construction
+/// (about 1,500 of 530,000 decisions on the 1,000-node site; counted with a margin).
+pub const REJOINS_PER_DECISION: f64 = 0.005;
 
 /// Default limit on the estimated wall time, seconds (ten minutes).
 pub const DEFAULT_MAX_SECONDS: f64 = 600.0;
@@ -101,6 +122,11 @@ pub struct Work {
     pub dense: f64,
     /// Runs (a comparison's seeds): the dense table is built once per run.
     pub runs: f64,
+    /// N when the run flies `cyclic`'s walk (`cyclic`, or `omaco-ls` through its walk
+    /// seeds), else 0.
+    pub walk_nodes: f64,
+    /// Constructions of each run that fly the walk (their re-joins search entries).
+    pub walks: f64,
 }
 
 impl Work {
@@ -131,11 +157,22 @@ impl Work {
             }
         };
         let seeds = params.get("seeds").and_then(Value::as_array);
-        let dense = DENSE_PLANNERS.contains(&name)
-            || seeds.is_some_and(|s| {
+        let seeded = |names: &[&str]| {
+            seeds.is_some_and(|s| {
                 s.iter()
-                    .any(|n| n.as_str().is_some_and(|n| DENSE_PLANNERS.contains(&n)))
-            });
+                    .any(|n| n.as_str().is_some_and(|n| names.contains(&n)))
+            })
+        };
+        let dense = DENSE_PLANNERS.contains(&name) || seeded(&DENSE_PLANNERS);
+        // `cyclic` flies its walk in every rollout; `omaco-ls` flies the plain walk and
+        // its six rocking walks once each (`ls::ROCKING`).
+        let walks = if name == "cyclic" {
+            constructions
+        } else if seeded(&["cyclic"]) {
+            7.0
+        } else {
+            0.0
+        };
         let edges = g.edges();
         let segments: f64 = edges.iter().map(|e| f64::from(e.segments)).sum();
         let (mut sum_d, mut sum_d2, mut sum_de) = (0.0, 0.0, 0.0);
@@ -166,6 +203,12 @@ impl Work {
             layers,
             dense: if dense { g.task_count() as f64 } else { 0.0 },
             runs: 1.0,
+            walk_nodes: if walks > 0.0 {
+                g.task_count() as f64
+            } else {
+                0.0
+            },
+            walks,
         }
     }
 
@@ -245,8 +288,11 @@ pub fn estimate(work: &Work) -> Estimate {
     let construction_ns = steps * NS_PER_UAV_STEP + decisions * per_decision;
     let iteration_ns = w.layers * w.arcs * NS_PER_LAYER_ARC;
     let dense_ns = w.runs * w.dense.powi(3) * NS_PER_DENSE_CUBE;
-    let cpu_seconds =
-        (w.constructions * construction_ns + w.iterations * iteration_ns + dense_ns) * 1e-9;
+    let cpu_seconds = (w.constructions * construction_ns
+        + w.iterations * iteration_ns
+        + dense_ns
+        + w.runs * entry_ns(w))
+        * 1e-9;
 
     // A builder: its M × K path (u32), per-UAV and per-node tables.
     let builder = 4.0 * steps + 64.0 * w.uavs + 48.0 * w.nodes + 16.0 * w.edges;
@@ -265,6 +311,20 @@ pub fn estimate(work: &Work) -> Estimate {
         parallel: w.slots.max(1.0),
         bytes,
     }
+}
+
+/// Nanoseconds of `cyclic`'s entry searches in one run (module docs).
+fn entry_ns(w: &Work) -> f64 {
+    let n = w.walk_nodes;
+    if n == 0.0 {
+        return 0.0;
+    }
+    let round = WALK_STEPS_PER_NODE * n * w.mean_segments;
+    let start = round.min(ENTRY_LAYERS_PER_DIAMETER * n.sqrt() * w.mean_segments);
+    let rejoin = round / w.uavs.max(1.0);
+    let decisions = w.horizon * w.uavs / w.mean_segments;
+    let layers = w.uavs * start + w.walks * REJOINS_PER_DECISION * decisions * rejoin;
+    layers * n * NS_PER_ENTRY_NODE
 }
 
 /// Seconds in the largest unit that reads well: `40 s`, `12 min`, `3.5 h`, `2e9 years`.
@@ -329,6 +389,8 @@ mod tests {
             layers: 3.0,
             dense: 0.0,
             runs: 1.0,
+            walk_nodes: 0.0,
+            walks: 0.0,
         }
     }
 
@@ -437,6 +499,39 @@ mod tests {
             ..work()
         });
         assert!(twice.cpu_seconds > 1.9 * once.cpu_seconds);
+    }
+
+    #[test]
+    fn walk_entry_searches_count_and_grow_with_the_site() {
+        // omaco-ls on the 1,000-node geometric case of `docs/performance.md`: 1,000 task
+        // nodes, 50 UAVs, K 50,000, s̄ 4.7, 7 walk constructions.
+        let site = |n: f64, uavs: f64, horizon: f64| Work {
+            horizon,
+            uavs,
+            nodes: n * 4.0,
+            edges: 1.5 * n,
+            arcs: 3.0 * n,
+            mean_segments: 4.7,
+            candidates: 3.3,
+            dense: n,
+            walk_nodes: n,
+            walks: 7.0,
+            constructions: 160.0,
+            iterations: 10.0,
+            slots: 16.0,
+            layers: 1.0,
+            ..work()
+        };
+        let w = site(1000.0, 50.0, 50_000.0);
+        let entries = entry_ns(&w) * 1e-9;
+        assert!(entries > 0.1 && entries < 10.0, "{entries} s");
+        let e = estimate(&w);
+        assert!(e.cpu_seconds > entries);
+        assert_eq!(e.over(&Limits::default(), 2), None, "{e:?}");
+        // Without a walk, nothing is counted.
+        assert_eq!(entry_ns(&work()), 0.0);
+        // Ten times the nodes and four times the UAVs: far more searching.
+        assert!(entry_ns(&site(10_000.0, 200.0, 100_000.0)) > 20.0 * entry_ns(&w));
     }
 
     #[test]

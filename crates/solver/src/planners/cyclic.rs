@@ -36,6 +36,8 @@ use crate::{Error, Outcome};
 const NONE: u32 = u32::MAX;
 /// A node of a timed search reached from several nodes (or standing at the start).
 const MANY: u32 = u32::MAX - 1;
+/// Neither a node nor a search state: the next node of a walk position on a dead end.
+const LEAF: u32 = u32::MAX - 2;
 
 /// Steps in the high 64 bits, millimetres in the low: sums and comparisons are exact and
 /// order by steps first.
@@ -131,14 +133,33 @@ struct Arcs<'a> {
     cost: Vec<Cost>,
 }
 
-/// A timed search ([`Arcs::timed`]): `state[t · n + v]` says how task node `v` can be
-/// stood on exactly t steps after the source: NONE (it cannot), the one node it can be
+/// A timed search ([`Arcs::timed_start`]): `state[t · n + v]` says how task node `v` can
+/// be stood on exactly t steps after the source: NONE (it cannot), the one node it can be
 /// reached from, or MANY (from several, so that the taboo forbids nothing there; also
-/// the source node at t = 0 when no node was left).
+/// the source node at t = 0 when no node was left). Built layer by layer on demand
+/// ([`Arcs::timed_push`]): a search that finds what it wants early never touches the
+/// later layers (nor allocates them).
 #[derive(Debug, Clone, Default)]
 struct Timed {
     state: Vec<u32>,
+    /// The nodes of each layer that are not NONE, in the order they were reached: a
+    /// layer is pushed and scanned in O(what it reaches), not O(n).
+    reached: Vec<Vec<u32>>,
     horizon: usize,
+    /// Layers 0..pushed have sent their successors on: layers 0..=pushed are final.
+    pushed: usize,
+}
+
+impl Timed {
+    /// Makes layers 0..rows exist (empty ones NONE).
+    fn grow(&mut self, rows: usize, n: usize) {
+        if self.state.len() < rows * n {
+            self.state.resize(rows * n, NONE);
+        }
+        if self.reached.len() < rows {
+            self.reached.resize_with(rows, Vec::new);
+        }
+    }
 }
 
 /// Reusable search buffers.
@@ -244,36 +265,58 @@ impl<'a> Arcs<'a> {
         state == MANY || (state != NONE && (state != w || self.degree(v) == 1))
     }
 
-    /// Timed reachability from `src` up to `horizon` steps, in O(horizon · arcs).
-    fn timed(&self, src: Source, horizon: usize, tm: &mut Timed) {
+    /// Starts a timed search from `src` up to `horizon` steps: layer 0 only. Each layer
+    /// is O(arcs) when pushed ([`Arcs::timed_push`]), so a whole search is O(horizon · arcs).
+    fn timed_start(&self, src: Source, horizon: usize, tm: &mut Timed) {
         let n = self.graph.task_count();
         tm.horizon = horizon;
+        tm.pushed = 0;
         tm.state.clear();
-        tm.state.resize((horizon + 1) * n, NONE);
-        match src {
-            Source::Node(v) => tm.state[v as usize] = MANY,
-            Source::Arc(a) => tm.state[self.to(a) as usize] = self.from[a as usize],
+        // Only the layers of the last search hold nodes (the others are empty already).
+        let rows = tm.reached.len();
+        for r in &mut tm.reached[..rows] {
+            r.clear();
         }
-        for t in 0..=horizon {
-            for v in 0..n {
-                let st = tm.state[t * n + v];
-                if st == NONE {
-                    continue;
-                }
-                for arc in self.graph.arcs(v as u32) {
-                    let t2 = t + arc.segments as usize;
-                    if t2 > horizon || !self.may_leave(st, v as u32, arc.to) {
+        tm.grow(1, n);
+        let (v, st) = match src {
+            Source::Node(v) => (v, MANY),
+            Source::Arc(a) => (self.to(a), self.from[a as usize]),
+        };
+        tm.state[v as usize] = st;
+        tm.reached[0].push(v);
+    }
+
+    /// Pushes layers until layer `t` is final (every layer before it has sent its
+    /// successors on). The state of a node is a function of the set of its predecessors,
+    /// so the order of the pushes does not matter.
+    fn timed_push(&self, tm: &mut Timed, t: usize) {
+        let n = self.graph.task_count();
+        while tm.pushed < t {
+            let t1 = tm.pushed;
+            tm.pushed += 1;
+            tm.grow(t1 + 1, n);
+            // The layer's list is taken out while its successors (later layers) grow.
+            let layer = std::mem::take(&mut tm.reached[t1]);
+            for &v in &layer {
+                let st = tm.state[t1 * n + v as usize];
+                for arc in self.graph.arcs(v) {
+                    let t2 = t1 + arc.segments as usize;
+                    if t2 > tm.horizon || !self.may_leave(st, v, arc.to) {
                         continue;
                     }
+                    tm.grow(t2 + 1, n);
                     let slot = &mut tm.state[t2 * n + arc.to as usize];
                     if *slot == NONE {
-                        *slot = v as u32;
-                    } else if *slot != v as u32 {
+                        *slot = v;
+                        tm.reached[t2].push(arc.to);
+                    } else if *slot != v {
                         *slot = MANY;
                     }
                 }
             }
+            tm.reached[t1] = layer;
         }
+        tm.grow(t + 1, n);
     }
 
     /// Whether the last timed search can stand on `v` after `t` steps, free to fly to `w`.
@@ -349,6 +392,12 @@ struct Tour<'a> {
     walk: Vec<u32>,
     /// Steps from the walk's start to position p.
     offset: Vec<u64>,
+    /// Per position p: the node it stands on and the node it flies to next, or `LEAF`
+    /// when the node is a dead end (which may turn back: any state lets it leave).
+    stand: Vec<(u32, u32)>,
+    /// The walk positions standing on each node: `positions[at_node[v]..at_node[v + 1]]`.
+    at_node: Vec<u32>,
+    positions: Vec<u32>,
     /// Steps of one round.
     period: u64,
     entries: Vec<Entry>,
@@ -442,7 +491,37 @@ impl<'a> Tour<'a> {
             offset.push(total);
             total += arcs.arc(a).segments as u64;
         }
+        let stand: Vec<(u32, u32)> = walk
+            .iter()
+            .map(|&a| {
+                let v = arcs.from[a as usize];
+                (
+                    v,
+                    if arcs.degree(v) == 1 {
+                        LEAF
+                    } else {
+                        arcs.to(a)
+                    },
+                )
+            })
+            .collect();
+        let mut at_node = vec![0u32; n + 1];
+        for &(v, _) in &stand {
+            at_node[v as usize + 1] += 1;
+        }
+        for v in 0..n {
+            at_node[v + 1] += at_node[v];
+        }
+        let mut fill = at_node.clone();
+        let mut positions = vec![0u32; stand.len()];
+        for (p, &(v, _)) in stand.iter().enumerate() {
+            positions[fill[v as usize] as usize] = p as u32;
+            fill[v as usize] += 1;
+        }
         let mut tour = Tour {
+            stand,
+            at_node,
+            positions,
             arcs,
             steps: d.iter().map(|&c| steps(c)).collect(),
             n,
@@ -476,30 +555,90 @@ impl<'a> Tour<'a> {
 
     /// The ways onto the walk from `src`, reached at step `t0`, by the phase they give:
     /// `out[q]` = (steps, position) of the quickest way whose phase o_p - t0 - steps is
-    /// q mod S (steps = u64::MAX where none). Runs `timed`; t0 > 0 is a re-join, with
-    /// the shorter look-ahead.
-    fn ways(&self, src: Source, t0: u64, tm: &mut Timed, out: &mut Vec<(u64, usize)>) {
-        self.arcs.timed(src, self.lookahead(t0 > 0), tm);
+    /// q mod S (steps = u64::MAX where none). t0 > 0 is a re-join, with the shorter
+    /// look-ahead. With `toward`, only the ways that can still be [`Tour::best`] towards
+    /// that phase are sure to be there; returns the best.
+    ///
+    /// The search runs layer by layer (steps t = 0, 1, ...), and a slot, once filled,
+    /// keeps its (t, p): a later layer has more steps. So it stops as soon as every phase
+    /// has a way, or (with `toward`) once no later way can be the best
+    /// ([`Tour::settled`]): the answer is the one of the whole look-ahead, exactly,
+    /// without the layers no way needs.
+    fn ways(
+        &self,
+        src: Source,
+        t0: u64,
+        toward: Option<f64>,
+        tm: &mut Timed,
+        out: &mut Vec<(u64, usize)>,
+    ) -> Option<(f64, usize)> {
+        let horizon = self.lookahead(t0 > 0);
+        self.arcs.timed_start(src, horizon, tm);
         let sp = self.period;
         out.clear();
         out.resize(sp as usize, (u64::MAX, usize::MAX));
-        for (p, &w) in self.walk.iter().enumerate() {
-            let (v, next) = (self.arcs.from[w as usize], self.arcs.to(w));
-            for t in 0..=tm.horizon {
-                if self.arcs.ready(tm, t, v, next) {
-                    let t = t as u64;
-                    let q = (self.offset[p] + sp * (t0 + t + 1).div_ceil(sp) - t0 - t) % sp;
+        let n = self.n;
+        let mut filled = 0u64;
+        let mut least = f64::INFINITY;
+        for t in 0..=horizon {
+            if filled == sp || toward.is_some_and(|target| self.settled(out, target, least, t)) {
+                break;
+            }
+            self.arcs.timed_push(tm, t);
+            let row = &tm.state[t * n..(t + 1) * n];
+            // Phase of position p after t steps: (o_p - t0 - t) mod S.
+            let shift = (t0 + t as u64) % sp;
+            for &v in &tm.reached[t] {
+                let st = row[v as usize];
+                let at = self.at_node[v as usize] as usize..self.at_node[v as usize + 1] as usize;
+                for &p in &self.positions[at] {
+                    let p = p as usize;
+                    // `Arcs::may_leave`, with a dead end's `next` never a state.
+                    if st == self.stand[p].1 {
+                        continue;
+                    }
+                    let q = (self.offset[p] + sp - shift) % sp;
                     let slot = &mut out[q as usize];
-                    if (t, p) < *slot {
-                        *slot = (t, p);
+                    // Positions give distinct phases at one t, so the first way found for
+                    // a phase is its quickest.
+                    if slot.0 == u64::MAX {
+                        *slot = (t as u64, p);
+                        filled += 1;
+                        if let Some(target) = toward {
+                            least =
+                                least.min(self.gap * self.circular(q as f64, target) + t as f64);
+                        }
                     }
                 }
             }
         }
+        toward.and_then(|target| self.best(out, target))
+    }
+
+    /// Whether no way of `t` or more steps can be [`Tour::best`] towards `target` any more,
+    /// given the least cost `least` among the ways found: such a way costs at least
+    /// g · |phase error| + t, so only the phases within (least - t) / g of the target could
+    /// still win (or tie), and they all have their quickest way already. The window is
+    /// widened by a phase on each side, so rounding never stops a search too early.
+    fn settled(&self, out: &[(u64, usize)], target: f64, least: f64, t: usize) -> bool {
+        let r = (least - t as f64) / self.gap;
+        if r < 0.0 {
+            return true;
+        }
+        let sp = self.period as i64;
+        if !r.is_finite() || 2.0 * r + 3.0 >= sp as f64 {
+            return false;
+        }
+        let (lo, hi) = (
+            (target - r).floor() as i64 - 1,
+            (target + r).ceil() as i64 + 1,
+        );
+        (lo..=hi).all(|q| out[q.rem_euclid(sp) as usize].0 != u64::MAX)
     }
 
     /// The entry of way `(steps, p)` from the last `timed` search.
-    fn entry(&self, (t, p): (u64, usize), tm: &Timed) -> Entry {
+    fn entry(&self, (t, p): (u64, usize), tm: &mut Timed) -> Entry {
+        self.arcs.timed_push(tm, t as usize);
         let mut route = Vec::new();
         let w = self.walk[p];
         self.arcs.timed_route(
@@ -538,7 +677,7 @@ impl<'a> Tour<'a> {
             .iter()
             .map(|&st| {
                 let mut w = Vec::new();
-                self.ways(Source::Node(st), 0, &mut tm, &mut w);
+                self.ways(Source::Node(st), 0, None, &mut tm, &mut w);
                 w
             })
             .collect();
@@ -597,14 +736,15 @@ impl<'a> Tour<'a> {
             return;
         };
         self.phase = phases;
-        let mut ways = Vec::new();
+        let horizon = self.lookahead(false);
         self.entries = starts
             .iter()
             .zip(&choice)
-            .map(|(&st, &q)| {
-                // The UAV's own search again, for its route.
-                self.ways(Source::Node(st), 0, &mut tm, &mut ways);
-                self.entry(ways[q], &tm)
+            .enumerate()
+            .map(|(u, (&st, &q))| {
+                // The UAV's own search again, as far as its way, for its route.
+                self.arcs.timed_start(Source::Node(st), horizon, &mut tm);
+                self.entry(per[u][q], &mut tm)
             })
             .collect();
     }
@@ -785,11 +925,11 @@ impl<'a> Follow<'a> {
 
     fn rejoin(&mut self, m: usize, src: Source, t: u64) {
         let tour = self.tour;
-        tour.ways(src, t, &mut self.timed, &mut self.ways);
+        let best = tour.ways(src, t, Some(tour.phase[m]), &mut self.timed, &mut self.ways);
         let u = &mut self.uavs[m];
-        match tour.best(&self.ways, tour.phase[m]) {
+        match best {
             Some((_, q)) => {
-                u.entry = tour.entry(self.ways[q], &self.timed);
+                u.entry = tour.entry(self.ways[q], &mut self.timed);
                 u.at = 0;
                 u.pos = u.entry.pos;
                 u.lost = false;
@@ -992,6 +1132,128 @@ mod tests {
                 .any(|(c, _)| c.j1 == 0.0 && c.min_entropy > plain.min_entropy + 0.1),
             "{seen:?}"
         );
+    }
+
+    /// The ways of the whole look-ahead, as first written: every layer of the timed
+    /// search, then every walk position at every step.
+    fn ways_reference(tour: &Tour<'_>, src: Source, t0: u64) -> Vec<(u64, usize)> {
+        let arcs = &tour.arcs;
+        let n = tour.n;
+        let horizon = tour.lookahead(t0 > 0);
+        // The timed search in one sweep over every layer and node.
+        let mut tm = Timed {
+            state: vec![NONE; (horizon + 1) * n],
+            horizon,
+            ..Timed::default()
+        };
+        match src {
+            Source::Node(v) => tm.state[v as usize] = MANY,
+            Source::Arc(a) => tm.state[arcs.to(a) as usize] = arcs.from[a as usize],
+        }
+        for t in 0..=horizon {
+            for v in 0..n {
+                let st = tm.state[t * n + v];
+                if st == NONE {
+                    continue;
+                }
+                for arc in arcs.graph.arcs(v as u32) {
+                    let t2 = t + arc.segments as usize;
+                    if t2 > horizon || !arcs.may_leave(st, v as u32, arc.to) {
+                        continue;
+                    }
+                    let slot = &mut tm.state[t2 * n + arc.to as usize];
+                    if *slot == NONE {
+                        *slot = v as u32;
+                    } else if *slot != v as u32 {
+                        *slot = MANY;
+                    }
+                }
+            }
+        }
+        let sp = tour.period;
+        let mut out = vec![(u64::MAX, usize::MAX); sp as usize];
+        for (p, &w) in tour.walk.iter().enumerate() {
+            let (v, next) = (tour.arcs.from[w as usize], tour.arcs.to(w));
+            for t in 0..=horizon {
+                if tour.arcs.ready(&tm, t, v, next) {
+                    let t = t as u64;
+                    let q = (tour.offset[p] + sp * (t0 + t + 1).div_ceil(sp) - t0 - t) % sp;
+                    let slot = &mut out[q as usize];
+                    if (t, p) < *slot {
+                        *slot = (t, p);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn ways_stop_early_with_the_answer_of_the_whole_lookahead() {
+        // A ring (no phase is reachable at every step: the search runs to its horizon), a
+        // tree with dead ends and a denser site.
+        let tree = problem(
+            &[(0, 1), (0, 2), (0, 3), (3, 4)],
+            &[
+                (0.0, 0.0),
+                (200.0, 0.0),
+                (0.0, 200.0),
+                (-200.0, 0.0),
+                (-400.0, 0.0),
+            ],
+            vec![0, 4],
+        );
+        let xy: Vec<(f64, f64)> = (0..9)
+            .map(|i| {
+                (
+                    (i % 3) as f64 * 230.0 + (i * 17 % 7) as f64 * 20.0,
+                    (i / 3) as f64 * 260.0,
+                )
+            })
+            .collect();
+        let mut edges = vec![];
+        for i in 0..9 {
+            if i % 3 < 2 {
+                edges.push((i, i + 1));
+            }
+            if i < 6 {
+                edges.push((i, i + 3));
+            }
+        }
+        edges.push((0, 4));
+        let grid = problem(&edges, &xy, vec![0, 8, 4]);
+        for p in [ring6(), tree, grid] {
+            let tour = Tour::new(&p);
+            let mut tm = Timed::default();
+            let mut out = Vec::new();
+            let n = p.graph.task_count() as u32;
+            let sources = (0..n)
+                .map(Source::Node)
+                .chain((0..p.graph.arc_count() as u32).map(Source::Arc));
+            for src in sources {
+                for t0 in [0, 1, 7, tour.period + 3] {
+                    let want = ways_reference(&tour, src, t0);
+                    // Every phase, without a target.
+                    tour.ways(src, t0, None, &mut tm, &mut out);
+                    assert_eq!(out, want, "{src:?} t0 {t0}");
+                    // Towards each phase: the same best way as over the whole table.
+                    for target in [0.0, 0.5, tour.gap, tour.period as f64 - 0.25] {
+                        let got = tour.ways(src, t0, Some(target), &mut tm, &mut out);
+                        assert_eq!(got, tour.best(&want, target), "{src:?} t0 {t0} {target}");
+                        if let Some((_, q)) = got {
+                            // Its route is a real one: taboo-free, `t` steps long.
+                            let e = tour.entry(out[q], &mut tm);
+                            let steps: u64 = e
+                                .route
+                                .iter()
+                                .map(|&a| tour.arcs.arc(a).segments as u64)
+                                .sum();
+                            assert_eq!(steps, out[q].0);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
