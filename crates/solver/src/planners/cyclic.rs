@@ -131,6 +131,8 @@ struct Arcs<'a> {
     /// The reverse arc.
     rev: Vec<u32>,
     cost: Vec<Cost>,
+    /// Segments of the longest edge.
+    longest: u32,
 }
 
 /// A timed search ([`Arcs::timed_start`]): `state[t · n + v]` says how task node `v` can
@@ -190,6 +192,7 @@ impl<'a> Arcs<'a> {
             from,
             rev,
             cost,
+            longest: graph.edges().iter().map(|e| e.segments).max().unwrap_or(1),
         }
     }
 
@@ -294,7 +297,8 @@ impl<'a> Arcs<'a> {
         while tm.pushed < t {
             let t1 = tm.pushed;
             tm.pushed += 1;
-            tm.grow(t1 + 1, n);
+            // Every layer this one can reach, at once (edges are at most `longest` long).
+            tm.grow((t1 + self.longest as usize).min(tm.horizon) + 1, n);
             // The layer's list is taken out while its successors (later layers) grow.
             let layer = std::mem::take(&mut tm.reached[t1]);
             for &v in &layer {
@@ -304,7 +308,6 @@ impl<'a> Arcs<'a> {
                     if t2 > tm.horizon || !self.may_leave(st, v, arc.to) {
                         continue;
                     }
-                    tm.grow(t2 + 1, n);
                     let slot = &mut tm.state[t2 * n + arc.to as usize];
                     if *slot == NONE {
                         *slot = v;
@@ -597,7 +600,9 @@ impl<'a> Tour<'a> {
                     if st == self.stand[p].1 {
                         continue;
                     }
-                    let q = (self.offset[p] + sp - shift) % sp;
+                    // (o_p + S - shift) mod S, both terms below S: no division.
+                    let q = self.offset[p] + sp - shift;
+                    let q = if q >= sp { q - sp } else { q };
                     let slot = &mut out[q as usize];
                     // Positions give distinct phases at one t, so the first way found for
                     // a phase is its quickest.
