@@ -516,10 +516,10 @@ impl Rejoin<'_, '_> {
             leg = Leg::To(route.partition_point(|&(t, _)| t < d.step));
         }
         // On the route only while standing on its visit; pushed off, it flies back.
-        if let Leg::On(q) = leg {
-            if route.get(q).is_none_or(|&(_, v)| v != d.from) {
-                leg = Leg::To(q);
-            }
+        if let Leg::On(q) = leg
+            && route.get(q).is_none_or(|&(_, v)| v != d.from)
+        {
+            leg = Leg::To(q);
         }
         if let Leg::To(q) = leg {
             if route.get(q).is_some_and(|&(_, v)| v == d.from) {
