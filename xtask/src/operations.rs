@@ -342,14 +342,7 @@ fn loop_site(site: &Scenario, steps: usize) -> Result<Scenario> {
     s.cost.mode = HorizonMode::Loop;
     let p = s.problem()?;
     let g = &p.graph;
-    let arcs: Vec<Vec<(usize, u64)>> = (0..g.task_count() as u32)
-        .map(|i| {
-            g.arcs(i)
-                .iter()
-                .map(|a| (a.to as usize, a.segments as u64))
-                .collect()
-        })
-        .collect();
+    let arcs = omaco_model::looping::task_arcs(g);
     s.steps = (steps..steps + 64)
         .find(|&k| {
             s.starts

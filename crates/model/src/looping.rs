@@ -11,6 +11,19 @@
 //! the right residue is reachable; past it the residue alone decides (induction: each
 //! node has an arc whose rest falls into the window with the right residue).
 
+/// The arcs of `g` between task nodes as `(to, segments)`, per task node: the graph
+/// [`Homeward`] and [`closed_walk`] read.
+pub fn task_arcs(g: &omaco_graph::Discretised) -> Vec<Vec<(usize, u64)>> {
+    (0..g.task_count() as u32)
+        .map(|i| {
+            g.arcs(i)
+                .iter()
+                .map(|a| (a.to as usize, a.segments as u64))
+                .collect()
+        })
+        .collect()
+}
+
 /// Exact-length reachability of one start S.
 #[derive(Debug, Clone)]
 pub struct Homeward {

@@ -27,15 +27,7 @@ impl Home {
             return None;
         }
         let g = &problem.graph;
-        let n = g.task_count();
-        let arcs: Vec<Vec<(usize, u64)>> = (0..n as u32)
-            .map(|i| {
-                g.arcs(i)
-                    .iter()
-                    .map(|a| (a.to as usize, a.segments as u64))
-                    .collect()
-            })
-            .collect();
+        let arcs = omaco_model::looping::task_arcs(g);
         let max_segments = g.edges().iter().map(|e| e.segments).max().unwrap_or(1);
         let mut starts: Vec<u32> = Vec::new();
         let mut of = Vec::with_capacity(inst.uav_count());

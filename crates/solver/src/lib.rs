@@ -186,14 +186,7 @@ fn check_loop(problem: &Problem) -> Result<(), Error> {
         }
     }
     let g = &problem.graph;
-    let arcs: Vec<Vec<(usize, u64)>> = (0..g.task_count() as u32)
-        .map(|i| {
-            g.arcs(i)
-                .iter()
-                .map(|a| (a.to as usize, a.segments as u64))
-                .collect()
-        })
-        .collect();
+    let arcs = omaco_model::looping::task_arcs(g);
     for (m, &s) in inst.starts.iter().enumerate() {
         omaco_model::looping::closed_walk(&arcs, s as usize, inst.horizon).map_err(|why| {
             Error::Problem(format!(

@@ -69,14 +69,7 @@ fn random_loop(n: usize, uavs: usize, steps: usize, seed: u64) -> Problem {
     };
     let problem = scenario.problem().unwrap();
     let g = &problem.graph;
-    let arcs: Vec<Vec<(usize, u64)>> = (0..g.task_count() as u32)
-        .map(|i| {
-            g.arcs(i)
-                .iter()
-                .map(|a| (a.to as usize, a.segments as u64))
-                .collect()
-        })
-        .collect();
+    let arcs = looping::task_arcs(g);
     scenario.steps = (steps..)
         .find(|&k| {
             scenario
