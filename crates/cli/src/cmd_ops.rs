@@ -24,7 +24,11 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
     let inst = &problem.instance;
     let mut events = Vec::new();
     let mut said = Vec::new();
-    for &m in &a.lose {
+    for (n, &m) in a.lose.iter().enumerate() {
+        // A UAV lost twice is a slip in the command line, not two events.
+        if a.lose[..n].contains(&m) {
+            return Err(anyhow!("--lose {m} is given twice"));
+        }
         events.push(Event::Lose(m - 1));
         said.push(format!("lose UAV {m}"));
     }

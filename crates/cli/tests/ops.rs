@@ -133,6 +133,10 @@ fn bad_events_exit_2_with_the_reason() {
         ),
         (&["--at", "100"], "no event"),
         (
+            &["--at", "100", "--lose", "1", "--lose", "1"],
+            "--lose 1 is given twice",
+        ),
+        (
             &["--at", "100", "--lose", "1", "--lose", "2", "--lose", "3"],
             "no UAV is left",
         ),
