@@ -219,6 +219,28 @@ pub struct Intruder {
     pub per_node: Vec<Attack>,
 }
 
+impl Intruder {
+    /// The intruder at `fraction` from each node's best attack and the chosen one
+    /// (`best`: its index in `per_node`), for the fast count and its oracle alike.
+    fn of(
+        fraction: f64,
+        half: usize,
+        per_node: Vec<Attack>,
+        best: Option<(usize, usize, usize)>,
+    ) -> Self {
+        let target = best.map(|(_, _, p)| per_node[p].clone());
+        Intruder {
+            tau_fraction: fraction,
+            learn_steps: half,
+            success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
+            attempts: target.as_ref().map_or(0, |t| t.attempts),
+            successes: target.as_ref().map_or(0, |t| t.successes),
+            target,
+            per_node,
+        }
+    }
+}
+
 /// Predictability of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Privacy {
@@ -889,18 +911,7 @@ fn intruders(
         .iter()
         .zip(per_node)
         .zip(best)
-        .map(|((&fraction, per_node), best)| {
-            let target = best.map(|(_, _, p)| per_node[p].clone());
-            Intruder {
-                tau_fraction: fraction,
-                learn_steps: half,
-                success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
-                attempts: target.as_ref().map_or(0, |t| t.attempts),
-                successes: target.as_ref().map_or(0, |t| t.successes),
-                target,
-                per_node,
-            }
-        })
+        .map(|((&fraction, per_node), best)| Intruder::of(fraction, half, per_node, best))
         .collect()
 }
 
@@ -1437,16 +1448,7 @@ fn intrude_reference(
         }
         per_node.push(attack);
     }
-    let target = best.map(|(_, _, p)| per_node[p].clone());
-    Intruder {
-        tau_fraction: fraction,
-        learn_steps: half,
-        success_rate: target.as_ref().map_or(0.0, |t| t.success_rate),
-        attempts: target.as_ref().map_or(0, |t| t.attempts),
-        successes: target.as_ref().map_or(0, |t| t.successes),
-        target,
-        per_node,
-    }
+    Intruder::of(fraction, half, per_node, best)
 }
 
 #[cfg(test)]
