@@ -284,6 +284,8 @@ pub struct Builder {
     /// The free candidates of the current decision, packed in arc order, and their scores.
     free_local: Vec<u32>,
     free_score: Vec<f64>,
+    /// The candidates of the current decision whose traffic must be checked.
+    check: Vec<u32>,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -359,6 +361,7 @@ impl Builder {
             conflicts: vec![0; max_degree],
             free_local: vec![0; max_degree],
             free_score: vec![0.0; max_degree],
+            check: vec![0; max_degree],
             candidates: Vec::with_capacity(max_degree),
             moves: Vec::with_capacity(k * m / 2 + 16),
             flown: vec![0.0; m],
@@ -632,54 +635,62 @@ impl Builder {
         let len = arcs.len();
         let scores = &mut self.scores[..len];
         policy.score_all(&d, base, arcs, scores);
-        // The usual case, in one pass: candidates that are neither taboo nor locked nor a
-        // trap nor in conflict, with their total score for the roulette.
-        let (mut total, mut count) = (0.0, 0u32);
+        // The usual case: candidates that are neither taboo nor locked nor a trap nor in
+        // conflict, with their total score for the roulette. Three passes, so that the
+        // first and the last have no data-dependent branch (which candidate is locked or
+        // meets someone is a coin toss the predictor loses) and no call that spills them.
         let flags = &mut self.flags[..len];
         let conflicts_of = &mut self.conflicts[..len];
-        let traffic = traffic!(self);
+        // Slices, not the Vecs: their pointers stay in registers across the byte stores.
         let (node_head, edge_head, res_head) =
-            (traffic.node_head, traffic.edge_head, traffic.res_head);
+            (&self.node_head[..], &self.edge_head[..], &self.res_head[..]);
         let special = &self.corridors.special[base..base + len];
         let prev = if policy.taboo() { self.prev[m] } else { NONE };
-        let (free_local, free_score) = (&mut self.free_local[..len], &mut self.free_score[..len]);
-        // Branch-light: the free candidates are packed into `free_*` in arc order (always
-        // written, kept by advancing `count`), and `total` adds +0.0 for the others, which
-        // leaves its bits as the sum over the free ones alone.
-        for (l, ((((a, sc), fl), cf), &special)) in arcs
+        // 1. Taboo and lock; the candidates to check (someone flies to or reserves the
+        // target or is on the edge, or the arc enters a corridor: NONE is all ones, so the
+        // AND of the three heads is NONE only if all are) listed in `check`. A locked one
+        // is not free whatever its conflicts: counted only if a fallback or a replay needs
+        // them (`settle`).
+        let check = &mut self.check[..len];
+        let mut checks = 0;
+        for (l, (a, (fl, (cf, &special)))) in arcs
             .iter()
-            .zip(scores.iter_mut())
-            .zip(flags.iter_mut())
-            .zip(conflicts_of.iter_mut())
-            .zip(special)
+            .zip(flags.iter_mut().zip(conflicts_of.iter_mut().zip(special)))
             .enumerate()
         {
             let on = node_head[a.to as usize];
-            let locked = exclusion && on != NONE;
-            let mut f = (prev == a.to) as u8 | (locked as u8) << 1;
-            let mut conflicts = 0;
-            if locked {
-                // Not free whatever its conflicts: counted only if a fallback or a replay
-                // needs them (`settle`).
-                f |= PENDING;
-            } else if on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE || special {
-                // Someone flies to or reserves the target or is on the edge, or the arc
-                // enters a corridor (NONE is all ones: the AND is NONE only if all are).
-                let (c, trap) = traffic.conflicts(a, base + l, i, k0, m);
-                conflicts = c;
-                f |= (trap as u8) << 2 | ((c > 0) as u8) << 3;
+            let locked = exclusion & (on != NONE);
+            let busy =
+                (on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE) | special;
+            *fl = (prev == a.to) as u8 | (locked as u8) << 1 | ((locked as u8) * PENDING);
+            *cf = 0;
+            check[checks] = l as u32;
+            checks += (busy & !locked) as usize;
+        }
+        // 2. The traffic of the few listed.
+        if checks > 0 {
+            let traffic = traffic!(self);
+            for &l in &self.check[..checks] {
+                let l = l as usize;
+                let (c, trap) = traffic.conflicts(&arcs[l], base + l, i, k0, m);
+                self.conflicts[l] = c;
+                self.flags[l] |= (trap as u8) << 2 | ((c > 0) as u8) << 3;
             }
+        }
+        // 3. The free candidates packed into `free_*` in arc order (always written, kept
+        // by advancing `count`), then their total in that order: the bits of the sum over
+        // the free ones alone, without a branch per candidate on which is free.
+        let mut count = 0u32;
+        let (free_local, free_score) = (&mut self.free_local[..len], &mut self.free_score[..len]);
+        for (l, (sc, &f)) in scores.iter_mut().zip(&self.flags[..len]).enumerate() {
             let s = sc.max(0.0);
             *sc = s;
-            *cf = conflicts;
-            *fl = f;
-            let free = f == 0;
             let c = count as usize;
             free_local[c] = l as u32;
             free_score[c] = s;
-            total += f64::from_bits(s.to_bits() & (free as u64).wrapping_neg());
-            count += free as u32;
+            count += (f == 0) as u32;
         }
+        let mut total = free_score[..count as usize].iter().fold(0.0, |t, &s| t + s);
         if let Some(home) = &self.home
             && home.binds(k0)
         {
@@ -721,15 +732,16 @@ impl Builder {
                 .then(|| {
                     let mut r = rng.random::<f64>() * total;
                     let free = &self.free_score[..count as usize];
-                    // The last free candidate when rounding leaves r >= 0 to the end.
-                    let j = free
-                        .iter()
-                        .position(|&sc| {
-                            r -= sc;
-                            r < 0.0
-                        })
-                        .unwrap_or(free.len() - 1);
-                    self.free_local[j] as usize
+                    // The first candidate that takes r below 0, without a branch on where
+                    // it lies: the scores are finite and >= 0, so r stays below 0 once it
+                    // is, and the count of steps that leave it >= 0 is that index. The
+                    // last free candidate when rounding leaves r >= 0 to the end.
+                    let mut j = 0;
+                    for &sc in free {
+                        r -= sc;
+                        j += (r >= 0.0) as usize;
+                    }
+                    self.free_local[j.min(free.len() - 1)] as usize
                 })
         });
         // The rare cases work on full candidates.
