@@ -653,3 +653,106 @@ proptest! {
         }
     }
 }
+
+/// Random task spans (a node added at `first`, removed after `last`; about half the nodes
+/// keep the whole horizon), with a random state on top at times.
+fn with_task_spans(instance: &Instance, seed: u64) -> Instance {
+    let mut rng = SplitMix64::new(seed);
+    let mut inst = instance.clone();
+    let k = inst.horizon;
+    inst.task_spans = Some(
+        (0..inst.task_count)
+            .map(|_| {
+                let first = if rng.chance(0.5) {
+                    1
+                } else {
+                    rng.between(1, k)
+                };
+                let last = if rng.chance(0.5) {
+                    k
+                } else {
+                    rng.between(first, k)
+                };
+                omaco_model::Span { first, last }
+            })
+            .collect(),
+    );
+    if rng.chance(0.3) {
+        inst.state = Some(omaco_model::State {
+            waiting_steps: (0..inst.task_count)
+                .map(|_| rng.chance(0.8).then(|| rng.below(50) as u32))
+                .collect(),
+            previous: vec![None; inst.uav_count()],
+        });
+    }
+    inst
+}
+
+proptest! {
+    #![proptest_config(omaco_tests::config(256))]
+
+    /// Task spans (nodes added or removed mid-horizon): the fast evaluator and the dense
+    /// oracle agree term by term, and the checker's (3) is the matrix form's.
+    #[test]
+    fn task_spans_agree_with_the_dense_oracle(seed in any::<u64>(), pseed in any::<u64>(), sseed in any::<u64>(), walk in any::<bool>()) {
+        let sc = RandomScenario::from_seed(seed);
+        let inst = with_task_spans(&sc.instance, sseed);
+        let plan = if walk { random_walk(&sc, pseed) } else { random_positions(&inst, pseed) };
+        assert_agree(&inst, &plan)?;
+        let r = check(&inst, &plan);
+        let d = dense_violations(&inst, &plan);
+        prop_assert_eq!(
+            r.count(Constraint::Coverage),
+            d.iter().filter(|v| v.constraint == Constraint::Coverage).count()
+        );
+    }
+
+    /// A node's periods over a span are those of the plan cut to that span and started
+    /// cold at its first step: visits outside count for nothing, the first one inside
+    /// ends a period measured from the span's first step.
+    #[test]
+    fn a_task_span_is_a_cold_start_at_its_first_step((sc, plan) in scenario_and_walk(), sseed in any::<u64>()) {
+        let inst = with_task_spans(&sc.instance, sseed);
+        prop_assume!(inst.state.is_none());
+        let e = evaluate(&inst, &plan);
+        let c = inst.step_seconds;
+        for i in 0..inst.task_count {
+            let (lo, hi) = inst.task_span(i);
+            let steps: Vec<usize> = (lo..hi)
+                .filter(|&k0| plan.paths.iter().any(|p| p.get(k0) == Some(&(i as u32))))
+                .collect();
+            let mut want = Vec::new();
+            let mut prev = lo;
+            for &k0 in &steps {
+                if k0 > prev || (k0 > lo && k0 == prev) {
+                    want.push((k0 - prev) as f64 * c);
+                }
+                prev = k0;
+            }
+            prop_assert_eq!(e.per_node[i].visits as usize, steps.len());
+            prop_assert_eq!(e.per_node[i].periods.len(), want.len(), "node {}", i);
+            for (a, b) in e.per_node[i].periods.iter().zip(&want) {
+                prop_assert!(close(*a, *b), "node {}: {} vs {}", i, a, b);
+            }
+            let covered = !steps.is_empty();
+            let required = hi >= inst.horizon;
+            prop_assert_eq!(e.unvisited().contains(&i), !covered && required);
+        }
+    }
+}
+
+#[test]
+fn full_task_spans_are_the_cold_start() {
+    let sc = RandomScenario::from_seed(11);
+    let plan = random_walk(&sc, 3);
+    let mut inst = sc.instance.clone();
+    inst.task_spans = Some(vec![
+        omaco_model::Span {
+            first: 1,
+            last: inst.horizon
+        };
+        inst.task_count
+    ]);
+    assert_eq!(evaluate(&inst, &plan), evaluate(&sc.instance, &plan));
+    assert_eq!(check(&inst, &plan), check(&sc.instance, &plan));
+}

@@ -407,6 +407,8 @@ mod tests {
             x,
             y: 0.0,
             period: (kind == NodeKind::Task).then_some(100.0),
+            first_step: None,
+            last_step: None,
         };
         PlanFile {
             format: omaco_model::planfile::FORMAT.into(),

@@ -249,8 +249,10 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
     for k0 in 0..k {
         for (m, p) in plan.paths.iter().enumerate() {
             let Some(v) = at(m, p, k0) else { continue };
+            // A visit outside the node's span is none (`Instance::task_span`).
             if instance.is_task(v) {
-                covered[v as usize] = true;
+                let (lo, hi) = instance.task_span(v as usize);
+                covered[v as usize] |= (lo..hi).contains(&k0);
             }
             if stamp[v as usize] == k0 as u32 {
                 let other = who[v as usize];
@@ -314,7 +316,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         check_wrap(instance, plan, &mut violations, &mut swaps);
     }
     for (i, c) in covered.iter().enumerate() {
-        if !c {
+        if !c && instance.needs_visit(i) {
             let label = instance.labels.get(i).map(String::as_str).unwrap_or("?");
             violations.push(Violation {
                 constraint: Constraint::Coverage,

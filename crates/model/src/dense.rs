@@ -89,7 +89,13 @@ pub fn evaluate_dense(instance: &Instance, plan: &Plan) -> DenseEvaluation {
         return evaluate_dense_loop(instance, plan);
     }
     let (y, occ, x, f, p) = recursions(instance, plan);
-    let tails = last_row(&f);
+    // f at each node's last step: K, or the step it was removed.
+    let tails = (0..instance.task_count)
+        .map(|i| match instance.task_span(i).1 {
+            0 => 0.0,
+            hi => f[(hi - 1, i)],
+        })
+        .collect();
     from_matrices(instance, y, occ, x, f, p, tails)
 }
 
@@ -138,6 +144,14 @@ fn evaluate_dense_loop(instance: &Instance, plan: &Plan) -> DenseEvaluation {
     )
 }
 
+/// S (K x N): s_{k,i} = 1 iff task node i counts at step k (`Instance::task_span`).
+pub fn span_mask(instance: &Instance) -> Mat<f64> {
+    Mat::<f64>::from_fn(instance.horizon, instance.task_count, |k, i| {
+        let (lo, hi) = instance.task_span(i);
+        if (lo..hi).contains(&k) { 1.0 } else { 0.0 }
+    })
+}
+
 type Matrices = (Vec<Mat<f64>>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>);
 
 /// Y, the occupancy, X by (1), F by (7) and P by (9).
@@ -159,19 +173,27 @@ fn recursions(instance: &Instance, plan: &Plan) -> Matrices {
         },
     );
 
-    // (7) and (9), term by term over the task nodes.
+    // (7) and (9), term by term over the task nodes, on each node's span: s_{k,i} = 1
+    // on the steps node i counts, b_{k,i} = 1 at its first one, where f starts as at
+    // a cold start (f_{1,i} = 0, or (1 - x_{1,i}) times its waiting from a state) and
+    // no period ends. A cold start's span is every step, b its first row.
+    let s = span_mask(instance);
+    let b = Mat::<f64>::from_fn(k_max, n, |k, i| {
+        if k == instance.task_span(i).0 {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let mut f = Mat::<f64>::zeros(k_max, n);
     let mut p = Mat::<f64>::zeros(k_max, n);
-    // f_{1,i} = 0 at a cold start; from a state, (1 - x_{1,i}) times its waiting.
-    if k_max > 0 {
+    for k in 0..k_max {
         for i in 0..n {
-            f[(0, i)] = (1.0 - x[(0, i)]) * (instance.initial_waiting(i) as f64 * c);
-        }
-    }
-    for k in 1..k_max {
-        for i in 0..n {
-            f[(k, i)] = (1.0 - x[(k, i)]) * (f[(k - 1, i)] + c);
-            p[(k, i)] = x[(k, i)] * (f[(k - 1, i)] + c);
+            let f0 = instance.initial_waiting(i) as f64 * c;
+            let before = if k > 0 { f[(k - 1, i)] + c } else { 0.0 };
+            f[(k, i)] =
+                s[(k, i)] * (1.0 - x[(k, i)]) * (b[(k, i)] * f0 + (1.0 - b[(k, i)]) * before);
+            p[(k, i)] = s[(k, i)] * (1.0 - b[(k, i)]) * x[(k, i)] * before;
         }
     }
     (y, occ, x, f, p)
@@ -191,8 +213,10 @@ fn from_matrices(
     let n = instance.task_count;
     let c = instance.step_seconds;
 
-    // sum_k x_{k,i}: a row of ones times X.
-    let col_sums = Row::<f64>::ones(k_max) * &x;
+    // sum_k s_{k,i} x_{k,i}: a row of ones times X on the task spans.
+    let s = span_mask(instance);
+    let xs = Mat::<f64>::from_fn(k_max, n, |k, i| x[(k, i)] * s[(k, i)]);
+    let col_sums = Row::<f64>::ones(k_max) * &xs;
     let visits: Vec<u32> = (0..n).map(|i| col_sums[i].round() as u32).collect();
 
     let periods: Vec<Vec<f64>> = (0..n)
@@ -401,9 +425,12 @@ pub fn dense_violations(instance: &Instance, plan: &Plan) -> Vec<Violation> {
             if occ[(k, i)] >= 1.0 { 1.0 } else { 0.0 }
         },
     );
-    let col_sums = Row::<f64>::ones(k_max) * &x;
+    // On each node's span; a node removed before step K needs no visit.
+    let s = span_mask(instance);
+    let xs = Mat::<f64>::from_fn(k_max, n, |k, i| x[(k, i)] * s[(k, i)]);
+    let col_sums = Row::<f64>::ones(k_max) * &xs;
     for i in 0..n {
-        if col_sums[i] < 1.0 {
+        if col_sums[i] < 1.0 && instance.needs_visit(i) {
             push(
                 Constraint::Coverage,
                 None,

@@ -70,6 +70,9 @@ pub struct Evaluation {
     pub costs: Costs,
     pub reading: Reading,
     pub per_node: Vec<NodeStats>,
+    /// Task nodes removed before step K (`Instance::needs_visit`): (3) asks no visit of
+    /// them, so they are never "unvisited"; their periods until then count.
+    pub retired: Vec<usize>,
 }
 
 impl Evaluation {
@@ -87,6 +90,9 @@ impl Evaluation {
             }
         };
         for (i, s) in self.per_node.iter().enumerate() {
+            if s.visits == 0 && self.retired.contains(&i) {
+                continue;
+            }
             if key(s) > key(&self.per_node[best]) {
                 best = i;
             }
@@ -98,7 +104,7 @@ impl Evaluation {
     pub fn unvisited(&self) -> Vec<usize> {
         self.per_node
             .iter()
-            .filter(|s| s.visits == 0)
+            .filter(|s| s.visits == 0 && !self.retired.contains(&s.index))
             .map(|s| s.index)
             .collect()
     }
@@ -112,6 +118,11 @@ pub struct Evaluator {
     /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first period
     /// of a node is measured from its last visit before step 1.
     origin: Vec<u32>,
+    /// 0-based steps `lo[i]..hi[i]` over which task node i counts (`Instance::task_span`):
+    /// a node added mid-horizon starts at `lo` as at a cold start; visits outside are no
+    /// visits of the plan.
+    lo: Vec<u32>,
+    hi: Vec<u32>,
     /// A loop plan's periods are read cyclically (`HorizonMode::Loop`): a node's first
     /// visit of the lap ends no period; [`Evaluator::finish`] adds the one across the wrap,
     /// from its last visit to its first of the next lap, K - last + first steps.
@@ -151,6 +162,13 @@ impl Evaluator {
                 *o = instance.initial_waiting(i);
             }
         }
+        if instance.task_spans.is_some() {
+            for i in 0..instance.task_count {
+                let (lo, hi) = instance.task_span(i);
+                self.lo[i] = lo as u32;
+                self.hi[i] = hi as u32;
+            }
+        }
     }
 
     /// Forgets the previous plan.
@@ -164,6 +182,10 @@ impl Evaluator {
         self.wrapped = false;
         self.origin.clear();
         self.origin.resize(task_count, 0);
+        self.lo.clear();
+        self.lo.resize(task_count, 0);
+        self.hi.clear();
+        self.hi.resize(task_count, u32::MAX);
         self.max_period.clear();
         self.max_period.resize(task_count, 0);
         self.keys.clear();
@@ -178,19 +200,19 @@ impl Evaluator {
     pub fn visit(&mut self, node: u32, k0: u32) -> Option<u32> {
         let i = node as usize;
         let last = self.last[i];
-        if last == k0 {
+        if last == k0 || k0 < self.lo[i] || k0 >= self.hi[i] {
             return None;
         }
         self.visits[i] += 1;
         self.last[i] = k0;
         let period = if last == NEVER {
             // Once per node: a loop's first visit ends the period across the wrap, which
-            // `finish` adds; k = 1 ends none at a cold start.
+            // `finish` adds; k = 1 ends none at a cold start, nor a node's first step.
             self.first[i] = k0;
-            if k0 == 0 || self.looped {
+            if k0 == self.lo[i] || self.looped {
                 return None;
             }
-            k0 + self.origin[i]
+            k0 - self.lo[i] + self.origin[i]
         } else {
             k0 - last
         };
@@ -286,11 +308,13 @@ impl Evaluator {
         (self.looped && self.last[i] != NEVER).then(|| horizon - self.last[i] + self.first[i])
     }
 
+    /// f at the node's last step (K, or the step it was removed), in steps.
     fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
+        let end = horizon.min(self.hi[i]).saturating_sub(1);
         if self.last[i] == NEVER {
-            return horizon.saturating_sub(1) + self.origin[i];
+            return end.saturating_sub(self.lo[i]) + self.origin[i];
         }
-        horizon.saturating_sub(1).saturating_sub(self.last[i])
+        end.saturating_sub(self.last[i])
     }
 
     /// H_i of every node in O(visits + N + K): periods are grouped by node (a counting
@@ -421,5 +445,6 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
         costs,
         reading: instance.cost.reading,
         per_node,
+        retired: (0..n).filter(|&i| !instance.needs_visit(i)).collect(),
     }
 }

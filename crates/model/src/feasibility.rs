@@ -25,12 +25,7 @@ impl Feasibility {
     pub fn of(report: &Report, eval: &Evaluation) -> Self {
         Feasibility {
             task_nodes: eval.per_node.len(),
-            unvisited: eval
-                .per_node
-                .iter()
-                .filter(|s| s.visits == 0)
-                .map(|s| s.index)
-                .collect(),
+            unvisited: eval.unvisited(),
             collisions: report.count(Constraint::OneUavPerNode),
             other: report.count(Constraint::OnePosition)
                 + report.count(Constraint::Start)

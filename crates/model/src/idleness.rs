@@ -235,6 +235,7 @@ pub(crate) mod test_util {
             cost: CostSettings::default(),
             state: None,
             spans: None,
+            task_spans: None,
         }
     }
 }

@@ -112,6 +112,9 @@ pub struct Instance {
     pub state: Option<State>,
     /// The steps each UAV flies; `None`: every UAV flies steps 1..=K.
     pub spans: Option<Vec<Span>>,
+    /// The steps each task node counts (a node added or removed by a replan,
+    /// `docs/operations.md`); `None`: every task node counts over steps 1..=K.
+    pub task_spans: Option<Vec<Span>>,
 }
 
 impl Instance {
@@ -140,6 +143,7 @@ impl Instance {
             cost,
             state: None,
             spans: None,
+            task_spans: None,
         }
     }
 

@@ -69,6 +69,13 @@ pub struct NodeEntry {
     pub y: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period: Option<f64>,
+    /// The first step a task node counts, when it was added after step 1 (`operations`
+    /// version 2, `docs/operations.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_step: Option<usize>,
+    /// The last step a task node counts, when it was removed before step K (version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_step: Option<usize>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -84,9 +91,23 @@ pub struct UavEntry {
     pub last_step: Option<usize>,
 }
 
-/// The version of the operations addition to `omaco-plan/1` this program writes and reads
-/// (`docs/operations.md`).
+/// The version of the operations addition to `omaco-plan/1` this program writes for a
+/// file without task spans (`docs/operations.md`); it reads 1 and 2.
 pub const OPERATIONS_VERSION: u32 = 1;
+
+/// The version that adds task spans (`nodes[*].first_step`, `last_step`: a task node added
+/// or removed by a replan). Written only when a file has them, so that a program that
+/// reads version 1 refuses such a file instead of counting the nodes over every step.
+pub const TASK_SPANS_VERSION: u32 = 2;
+
+/// The operations version a file of `instance` is written with.
+pub fn operations_version(instance: &Instance) -> u32 {
+    if instance.task_spans.is_some() {
+        TASK_SPANS_VERSION
+    } else {
+        OPERATIONS_VERSION
+    }
+}
 
 /// The operations addition (`"operations"`, absent from plans that start cold and were
 /// never replanned): the state a plan starts from and the plan it was derived from.
@@ -289,6 +310,12 @@ impl PlanFile {
                     x: p[0],
                     y: p[1],
                     period: task.then(|| instance.periods[i]),
+                    first_step: task
+                        .then(|| instance.task_span(i).0 + 1)
+                        .filter(|&f| f != 1),
+                    last_step: task
+                        .then(|| instance.task_span(i).1)
+                        .filter(|&l| l != instance.horizon),
                 }
             })
             .collect();
@@ -336,8 +363,11 @@ impl PlanFile {
                 .collect(),
             metrics,
             history: None,
-            operations: (instance.state.is_some() || instance.is_loop()).then(|| Operations {
-                version: OPERATIONS_VERSION,
+            operations: (instance.state.is_some()
+                || instance.is_loop()
+                || instance.task_spans.is_some())
+            .then(|| Operations {
+                version: operations_version(instance),
                 mode: instance.is_loop().then_some(crate::HorizonMode::Loop),
                 state: instance.state.clone(),
                 parent: None,
@@ -405,6 +435,12 @@ impl PlanFile {
                 return Err(bad(&key, "non-finite coordinate".into()));
             }
             match node.kind {
+                NodeKind::Virtual if node.first_step.is_some() || node.last_step.is_some() => {
+                    return Err(bad(
+                        &format!("{key}.first_step"),
+                        "a virtual node has no span; only task nodes count over steps".into(),
+                    ));
+                }
                 NodeKind::Virtual if node.period.is_some() => {
                     return Err(bad(
                         &format!("{key}.period"),
@@ -502,14 +538,26 @@ impl PlanFile {
             starts.push(u.start);
         }
         let spans = self.spans(path)?;
+        let task_spans = self.task_spans(path, task_count)?;
+        let version = self.operations.as_ref().map(|o| o.version);
+        if task_spans.is_some() && version.is_none_or(|v| v < TASK_SPANS_VERSION) {
+            return Err(bad(
+                "operations.version",
+                format!(
+                    "task nodes with first_step or last_step need operations version \
+                     {TASK_SPANS_VERSION}"
+                ),
+            ));
+        }
         let state = match &self.operations {
             None => None,
             Some(ops) => {
-                if ops.version != OPERATIONS_VERSION {
+                if !(OPERATIONS_VERSION..=TASK_SPANS_VERSION).contains(&ops.version) {
                     return Err(bad(
                         "operations.version",
                         format!(
-                            "{} is not supported; this program reads version {OPERATIONS_VERSION}",
+                            "{} is not supported; this program reads versions \
+                             {OPERATIONS_VERSION} and {TASK_SPANS_VERSION}",
                             ops.version
                         ),
                     ));
@@ -549,12 +597,12 @@ impl PlanFile {
                     }
                 }
                 if ops.mode == Some(crate::HorizonMode::Loop)
-                    && (ops.state.is_some() || spans.is_some())
+                    && (ops.state.is_some() || spans.is_some() || task_spans.is_some())
                 {
                     return Err(bad(
                         "operations.mode",
                         "a loop plan starts cold and flies every UAV over the whole lap; this \
-                         file also has a state or UAVs that join or leave"
+                         file also has a state, UAVs that join or leave or task spans"
                             .into(),
                     ));
                 }
@@ -583,7 +631,41 @@ impl PlanFile {
             },
             state,
             spans,
+            task_spans,
         })
+    }
+
+    /// The spans of task nodes added or removed by a replan (`None` when every task node
+    /// counts over 1..=K).
+    fn task_spans(
+        &self,
+        path: &str,
+        task_count: usize,
+    ) -> Result<Option<Vec<crate::Span>>, PlanFileError> {
+        let nodes = &self.nodes[..task_count];
+        if nodes
+            .iter()
+            .all(|u| u.first_step.is_none() && u.last_step.is_none())
+        {
+            return Ok(None);
+        }
+        let mut spans = Vec::with_capacity(task_count);
+        for (i, u) in nodes.iter().enumerate() {
+            let first = u.first_step.unwrap_or(1);
+            let last = u.last_step.unwrap_or(self.horizon);
+            if first == 0 || first > last || last > self.horizon {
+                return Err(PlanFileError::Invalid {
+                    path: path.to_string(),
+                    key: format!("nodes[{i}].first_step"),
+                    message: format!(
+                        "steps {first}..={last} do not lie in 1..={} in order",
+                        self.horizon
+                    ),
+                });
+            }
+            spans.push(crate::Span { first, last });
+        }
+        Ok(Some(spans))
     }
 
     /// The spans of UAVs that join or leave (`None` when every UAV flies 1..=K).
@@ -1169,6 +1251,7 @@ mod tests {
             cost: CostSettings::default(),
             state: None,
             spans: None,
+            task_spans: None,
         };
         let plan = Plan::new(vec![vec![0, 2, 1, 2, 0]]);
         let info = PlannerInfo {
@@ -1201,6 +1284,8 @@ mod tests {
                 x: 40.0,
                 y: 40.0,
                 period: Some(10.0),
+                first_step: None,
+                last_step: None,
             },
         );
         f.nodes[3].index = 3;

@@ -70,10 +70,31 @@ impl Instance {
         path.get(k0 - first).copied()
     }
 
-    /// f_{1,i} / c from the state (0 at a cold start).
+    /// f_{1,i} / c from the state (0 at a cold start). A node whose span begins after
+    /// step 1 starts as at a cold start, at its first step (`docs/operations.md`).
     #[inline]
     pub fn initial_waiting(&self, i: usize) -> u32 {
+        if self.task_span(i).0 > 0 {
+            return 0;
+        }
         self.state.as_ref().map_or(0, |s| s.waiting(i))
+    }
+
+    /// 0-based steps `first..end` over which task node `i` counts (periods, J1, entropy,
+    /// (3)): `0..K` unless the node was added or removed by a replan.
+    #[inline]
+    pub fn task_span(&self, i: usize) -> (usize, usize) {
+        match self.task_spans.as_ref().and_then(|s| s.get(i)) {
+            Some(s) => (s.first.saturating_sub(1), s.last.min(self.horizon)),
+            None => (0, self.horizon),
+        }
+    }
+
+    /// Whether (3) asks a visit of task node `i`: a node still a task at step K. A node
+    /// removed before the end no longer needs visiting (its periods until then count).
+    #[inline]
+    pub fn needs_visit(&self, i: usize) -> bool {
+        self.task_span(i).1 >= self.horizon
     }
 }
 
