@@ -199,9 +199,16 @@ Guide: docs/operations.md
 Exit codes: 0 written and clean; 2 bad input or a bad event; 3 the returned plan breaks a
 constraint (written all the same).
 
+A new site (--site, or --add-node / --remove-node for a file that only adds or only
+removes task nodes) is a scenario file; only its [world], [[nodes]] and [graph] are
+compared with the plan's by node id. A new node counts from STEP on (never visited), a
+removed one until STEP and needs no visit; kept nodes keep their positions, kept edges
+their lengths, and an edge the kept steps fly cannot be dropped.
+
 Examples:
   omaco replan plan.json --at 250 --lose 2 --out replanned.json
-  omaco replan plan.json --at 100 --add-uav 7 --period 3=150 --planner omaco --seed 4";
+  omaco replan plan.json --at 100 --add-uav 7 --period 3=150 --planner omaco --seed 4
+  omaco replan plan.json --at 250 --add-node site-with-11.toml";
 
 const CONTINUE_HELP: &str = "\
 Plans K2 more steps from the plan's final state (waiting carried over, UAVs mid-edge
@@ -229,6 +236,20 @@ pub struct ReplanArgs {
     /// Task node NODE's expected period becomes SECONDS (repeatable)
     #[arg(long, value_name = "NODE=SECONDS")]
     pub period: Vec<String>,
+    /// The site changes at STEP to the one of this scenario file: nodes and edges added
+    /// or removed (compared with the plan's by node id)
+    #[arg(long, value_name = "SCENARIO.toml", conflicts_with_all = ["add_node", "remove_node"])]
+    pub site: Option<PathBuf>,
+    /// As --site, for a file that adds task nodes and removes none
+    #[arg(
+        long = "add-node",
+        value_name = "SCENARIO.toml",
+        conflicts_with = "remove_node"
+    )]
+    pub add_node: Option<PathBuf>,
+    /// As --site, for a file that removes task nodes and adds none
+    #[arg(long = "remove-node", value_name = "SCENARIO.toml")]
+    pub remove_node: Option<PathBuf>,
     #[command(flatten)]
     pub run: OpsRun,
 }

@@ -11,6 +11,7 @@ use omaco_model::planfile::{Operations, Parent, file_hash};
 use omaco_model::{Instance, PlanFile, PlannerInfo, SolverTable};
 use omaco_solver::Silent;
 use omaco_solver::replan::{self, Event, Replanned};
+use omaco_solver::resite;
 
 use crate::args::{ContinueArgs, OpsRun, ReplanArgs};
 use crate::common::{self, Effort};
@@ -58,9 +59,11 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
         events.push(Event::Period { node, seconds });
         said.push(format!("period of {label} = {seconds} s"));
     }
-    if events.is_empty() {
+    let site = site_arg(&a)?;
+    if events.is_empty() && site.is_none() {
         return Err(anyhow!(
-            "no event: give --lose, --add-uav or --period (to extend a plan, use continue)"
+            "no event: give --lose, --add-uav, --period, --site, --add-node or --remove-node \
+             (to extend a plan, use continue)"
         ));
     }
     if a.at >= inst.horizon {
@@ -74,6 +77,51 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
     let out = out_path(&a.run, &a.plan, "replanned");
     let k = inst.horizon;
     let at = a.at;
+    let parent = file.plan();
+    if let Some((flag, path, scenario)) = &site {
+        let site_err = |e: replan::ReplanError| anyhow!("{flag} {}: {e}", path.display());
+        let change = resite::diff(&problem, &parent, at, scenario).map_err(site_err)?;
+        // The names say what the file does: one that also removes (adds) is a --site.
+        let (wrong, what) = match *flag {
+            "--add-node" if change.added.is_empty() => (true, "adds no task node".to_string()),
+            "--add-node" if !change.removed.is_empty() => {
+                (true, format!("also removes {}", change.removed.join(", ")))
+            }
+            "--remove-node" if change.removed.is_empty() => {
+                (true, "removes no task node".to_string())
+            }
+            "--remove-node" if !change.added.is_empty() => {
+                (true, format!("also adds {}", change.added.join(", ")))
+            }
+            _ => (false, String::new()),
+        };
+        if wrong {
+            return Err(anyhow!(
+                "{flag} {}: the site {what}; give it as --site for any change of nodes and edges",
+                path.display()
+            ));
+        }
+        said.extend(change.phrases());
+        return run(
+            &a.run,
+            &a.plan,
+            &file,
+            &bytes,
+            &problem,
+            &out,
+            said,
+            |p, planner, seed| {
+                resite::replan_site(&problem, &parent, at, scenario, &events, p, seed, planner)
+                    .map(|(done, _)| done)
+                    .map_err(|e| match e {
+                        e if e.is_site() => {
+                            replan::ReplanError::Site(format!("{flag} {}: {e}", path.display()))
+                        }
+                        e => e,
+                    })
+            },
+        );
+    }
     run(
         &a.run,
         &a.plan,
@@ -233,6 +281,23 @@ fn laps(
     })
 }
 
+/// The new site of `--site`, `--add-node` or `--remove-node`: the flag, the path, the
+/// scenario read from it.
+fn site_arg(
+    a: &ReplanArgs,
+) -> Result<Option<(&'static str, PathBuf, omaco_model::Scenario)>, Error> {
+    let given = [
+        ("--site", &a.site),
+        ("--add-node", &a.add_node),
+        ("--remove-node", &a.remove_node),
+    ];
+    let Some((flag, Some(path))) = given.into_iter().find(|(_, p)| p.is_some()) else {
+        return Ok(None);
+    };
+    let scenario = omaco_model::Scenario::from_path(path).map_err(errors::scenario)?;
+    Ok(Some((flag, path.clone(), scenario)))
+}
+
 type Load = (PlanFile, Vec<u8>, omaco_model::Problem);
 
 fn load(path: &Path) -> Result<Load, Error> {
@@ -303,6 +368,8 @@ fn run(
     let started = Instant::now();
     let done = go(planner.as_ref(), &mut Silent, seed).map_err(|e| match e {
         replan::ReplanError::Planner(e) => errors::solver(e, PlannerSource::Flag("--planner")),
+        // Already located in the site file.
+        replan::ReplanError::Site(m) => anyhow!("{m}"),
         other => anyhow!("{}: {other}", plan_path.display()),
     })?;
     let elapsed = started.elapsed();
@@ -318,7 +385,7 @@ fn run(
         done.outcome.history.forced_in_plan,
     );
     file.operations = Some(Operations {
-        version: omaco_model::planfile::OPERATIONS_VERSION,
+        version: omaco_model::planfile::operations_version(inst),
         mode: None,
         state: inst.state.clone(),
         parent: Some(Parent {

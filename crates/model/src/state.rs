@@ -109,13 +109,20 @@ pub fn state_at(instance: &Instance, plan: &Plan, step: usize) -> Option<Flown> 
     let k_end = step - 1;
     let n = instance.task_count;
     // Last visit before or at k_end, as a signed step (negative: from the initial state).
+    // A node added after step 1 is measured from its first step, as at a cold start, and
+    // only visits within a node's span count.
     let mut last: Vec<i64> = (0..n)
-        .map(|i| -(instance.initial_waiting(i) as i64))
+        .map(|i| match instance.task_span(i).0 {
+            0 => -(instance.initial_waiting(i) as i64),
+            lo => lo as i64,
+        })
         .collect();
     for k0 in 0..=k_end {
         for (m, p) in plan.paths.iter().enumerate() {
             if let Some(v) = instance.at(p, m, k0)
                 && (v as usize) < n
+                && (instance.task_span(v as usize).0..instance.task_span(v as usize).1)
+                    .contains(&k0)
             {
                 last[v as usize] = k0 as i64;
             }
@@ -123,7 +130,7 @@ pub fn state_at(instance: &Instance, plan: &Plan, step: usize) -> Option<Flown> 
     }
     let waiting_steps = last
         .iter()
-        .map(|&l| Some((k_end as i64 - l) as u32))
+        .map(|&l| Some((k_end as i64 - l).max(0) as u32))
         .collect();
     let mut positions = Vec::with_capacity(plan.paths.len());
     let mut previous = Vec::with_capacity(plan.paths.len());

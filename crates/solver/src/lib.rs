@@ -19,6 +19,7 @@ pub mod colony;
 mod home;
 pub mod planners;
 pub mod replan;
+pub mod resite;
 pub mod rng;
 pub mod rules;
 pub mod sizing;

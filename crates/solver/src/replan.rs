@@ -67,8 +67,68 @@ pub enum ReplanError {
     NoFleet { at: usize },
     #[error("the horizon {horizon} must be longer than the kept steps ({at})")]
     Horizon { horizon: usize, at: usize },
+    #[error(
+        "the site's steps last {site} s, the plan's {plan} s: give [world] the plan's segment_length / speed"
+    )]
+    SiteStep { plan: f64, site: f64 },
+    #[error("{0}")]
+    Site(String),
+    #[error("node {node:?} moved from ({}, {}) to ({}, {}); a node of the plan keeps its position", from[0], from[1], to[0], to[1])]
+    SiteMoved {
+        node: String,
+        from: [f64; 2],
+        to: [f64; 2],
+    },
+    #[error("node {node:?} was removed after step {last}; adding it back is not supported")]
+    SiteReadded { node: String, last: usize },
+    #[error(
+        "edge {a}-{b} has {site} segments in the site and {plan} in the plan; a kept edge keeps its length"
+    )]
+    SiteSegments {
+        a: String,
+        b: String,
+        plan: u32,
+        site: u32,
+    },
+    #[error(
+        "edge {a}-{b} is dropped, but UAV {uav} flies it at step {step}, which is kept (steps before the event and each UAV's edge at it stay as flown)"
+    )]
+    SiteEdgeFlown {
+        a: String,
+        b: String,
+        step: usize,
+        uav: usize,
+    },
+    #[error(
+        "UAV {uav} is on {node} at step {at}, which the site removes: it cannot fly on from there on the new site; replan at another step ({hint})"
+    )]
+    SiteStranded {
+        uav: usize,
+        at: usize,
+        node: String,
+        hint: String,
+    },
+    #[error("the site changes no node and no edge of the plan")]
+    SiteUnchanged,
     #[error(transparent)]
     Planner(#[from] Error),
+}
+
+impl ReplanError {
+    /// Whether the error is about the new site file (`resite`), not the plan or the events.
+    pub fn is_site(&self) -> bool {
+        matches!(
+            self,
+            ReplanError::SiteStep { .. }
+                | ReplanError::Site(_)
+                | ReplanError::SiteMoved { .. }
+                | ReplanError::SiteReadded { .. }
+                | ReplanError::SiteSegments { .. }
+                | ReplanError::SiteEdgeFlown { .. }
+                | ReplanError::SiteStranded { .. }
+                | ReplanError::SiteUnchanged
+        )
+    }
 }
 
 /// A replanned plan and what was planned to make it.
@@ -195,6 +255,13 @@ pub fn split(
     wi.starts.extend(added.iter().copied());
     let full = spans.iter().all(|s| s.first == 1 && s.last == horizon);
     wi.spans = (!full).then_some(spans);
+    // Task nodes still counting at the old end count to the new one (a continuation).
+    let old_k = inst.horizon;
+    if let Some(ts) = wi.task_spans.as_mut() {
+        for t in ts.iter_mut().filter(|t| t.last == old_k) {
+            t.last = horizon;
+        }
+    }
     whole.scenario.steps = horizon;
     whole.scenario.periods = periods.clone();
 
@@ -206,6 +273,16 @@ pub fn split(
     ri.periods = periods.clone();
     ri.starts = rest_starts.clone();
     ri.spans = None;
+    // The rest's step 1 is step `at`: a node's span shifted there (an empty one, 1..=0,
+    // for a node removed before the event: it counts for nothing in the rest).
+    ri.task_spans = whole.instance.task_spans.as_ref().map(|ts| {
+        ts.iter()
+            .map(|t| Span {
+                first: t.first.max(at) - at + 1,
+                last: (t.last + 1).saturating_sub(at),
+            })
+            .collect()
+    });
     ri.state = Some(State {
         waiting_steps: flown.state.waiting_steps.clone(),
         previous,
