@@ -242,3 +242,206 @@ fn a_loop_plan_closes_verifies_and_laps() {
     assert_eq!(out.code, 1, "{out:?}");
     assert!(out.stdout.contains("step 501"), "{}", out.stdout);
 }
+
+/// paper-complete-10 with node 11 added (complete graph: edges to every node), or with
+/// node 10 removed, or node 1 moved, written into `dir` as `NAME.toml`.
+fn site(dir: &std::path::Path, name: &str) -> String {
+    let text = std::fs::read_to_string(COMPLETE).unwrap();
+    let text = match name {
+        "added" => {
+            format!("{text}\n[[nodes]]\nid = \"11\"\nx = 560.0\ny = 260.0\nperiod = 400.0\n")
+        }
+        "removed" => text[..text.find("[[nodes]]\nid = \"10\"").unwrap()].to_string(),
+        "moved" => text.replacen("x = 90.0", "x = 95.0", 1),
+        _ => text,
+    };
+    let path = format!("{name}.toml");
+    std::fs::write(dir.join(&path), text).unwrap();
+    path
+}
+
+/// The first step from `from` at which no UAV of `plan` is on an edge of task node `node`
+/// (every UAV on a task node other than it, or inside an edge between two others).
+fn clear_of(plan: &PlanFile, node: u32, from: usize) -> usize {
+    let inst = plan.instance("p").unwrap();
+    let on_edge_of = |v: u32| {
+        v == node
+            || (!inst.is_task(v)
+                && inst.adjacency.neighbours(v).iter().any(|&w| {
+                    // Walk the chain of virtual nodes to its ends.
+                    let (mut prev, mut cur) = (v, w);
+                    while !inst.is_task(cur) {
+                        let next = *inst
+                            .adjacency
+                            .neighbours(cur)
+                            .iter()
+                            .find(|&&x| x != prev)
+                            .unwrap();
+                        prev = cur;
+                        cur = next;
+                    }
+                    cur == node
+                }))
+    };
+    (from..plan.horizon)
+        .find(|&k| plan.uavs.iter().all(|u| !on_edge_of(u.path[k - 1])))
+        .unwrap()
+}
+
+#[test]
+fn a_node_added_at_a_step_is_visited_counts_from_there_and_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let parent = solved(dir.path());
+    let s = site(dir.path(), "added");
+    let out = ok(
+        dir.path(),
+        &[
+            "replan",
+            "p.json",
+            "--at",
+            "250",
+            "--add-node",
+            &s,
+            "--out",
+            "a.json",
+        ],
+    );
+    assert!(out.stdout.starts_with("FEASIBLE"), "{}", out.stdout);
+    assert!(
+        out.stdout.contains("add node 11 (10 edge(s))"),
+        "{}",
+        out.stdout
+    );
+    let a = PlanFile::read(&dir.path().join("a.json")).unwrap();
+    // The prefix is the parent's, on the union graph: the same task nodes at the same
+    // steps (virtual nodes are renumbered after the new node).
+    for (p, q) in parent.uavs.iter().zip(&a.uavs) {
+        for k in 0..250 {
+            let (v, w) = (p.path[k] as usize, q.path[k] as usize);
+            assert_eq!(parent.nodes[v].x, a.nodes[w].x, "step {}", k + 1);
+            assert_eq!(parent.nodes[v].y, a.nodes[w].y, "step {}", k + 1);
+        }
+    }
+    let node11 = a.nodes.iter().position(|n| n.label == "11").unwrap();
+    assert_eq!(node11, 10);
+    assert_eq!(a.nodes[10].first_step, Some(250));
+    assert_eq!(a.operations.as_ref().unwrap().version, 2);
+    let visits: Vec<usize> = (0..500)
+        .filter(|&k| a.uavs.iter().any(|u| u.path[k] == 10))
+        .collect();
+    assert!(!visits.is_empty() && visits[0] >= 249, "{visits:?}");
+    // Its first period runs from step 250, as at a cold start there.
+    let stats = &a.metrics.per_node[10];
+    let c = a.step_seconds;
+    let first = visits.iter().find(|&&k| k > 249).unwrap();
+    assert_eq!(stats.periods[0], (first - 249) as f64 * c);
+    let v = ok(dir.path(), &["verify", "a.json"]);
+    assert!(v.stdout.contains("result        OK"), "{}", v.stdout);
+}
+
+#[test]
+fn a_removed_node_is_no_longer_required_and_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let parent = solved(dir.path());
+    let s = site(dir.path(), "removed");
+    let at = clear_of(&parent, 9, 250);
+    let at_s = at.to_string();
+    let out = ok(
+        dir.path(),
+        &[
+            "replan",
+            "p.json",
+            "--at",
+            &at_s,
+            "--remove-node",
+            &s,
+            "--out",
+            "r.json",
+        ],
+    );
+    assert!(out.stdout.contains("remove node 10"), "{}", out.stdout);
+    let r = PlanFile::read(&dir.path().join("r.json")).unwrap();
+    assert_eq!(r.nodes[9].last_step, Some(at));
+    // Never visited after the event, yet the plan is clean: (3) asks no more of it.
+    assert!(r.uavs.iter().all(|u| u.path[at..].iter().all(|&v| v != 9)));
+    let stats = &r.metrics.per_node[9];
+    let before: usize = (0..at)
+        .filter(|&k| r.uavs.iter().any(|u| u.path[k] == 9))
+        .count();
+    assert_eq!(stats.visits as usize, before);
+    let v = ok(dir.path(), &["verify", "r.json"]);
+    assert!(v.stdout.contains("result        OK"), "{}", v.stdout);
+    // The same file, its node counted over the whole horizon again by hand: now (3) or
+    // the claims fail, so the span is what makes it clean.
+    let mut edited = r.clone();
+    edited.nodes[9].last_step = None;
+    edited.write(&dir.path().join("e.json")).unwrap();
+    let e = run(dir.path(), &["verify", "e.json"]);
+    assert_eq!(e.code, 1, "{e:?}");
+}
+
+#[test]
+fn site_changes_that_cannot_be_done_exit_2_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let parent = solved(dir.path());
+    let added = site(dir.path(), "added");
+    let removed = site(dir.path(), "removed");
+    let moved = site(dir.path(), "moved");
+    let same = site(dir.path(), "same");
+    // A step at which some UAV is on an edge of node 10.
+    let busy = (2..499)
+        .find(|&k| clear_of(&parent, 9, k) != k)
+        .unwrap()
+        .to_string();
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (vec!["--add-node", &removed], "adds no task node".into()),
+        (vec!["--remove-node", &added], "removes no task node".into()),
+        (vec!["--site", &same], "changes no node and no edge".into()),
+        (
+            vec!["--site", &moved],
+            "node \"1\" moved from (90, 110) to (95, 110)".into(),
+        ),
+    ];
+    for (extra, expect) in cases {
+        let mut args = vec!["replan", "p.json", "--at", "250"];
+        args.extend_from_slice(&extra);
+        let out = run(dir.path(), &args);
+        assert_eq!(out.code, 2, "{args:?}: {out:?}");
+        assert!(out.stderr.contains(&expect), "{args:?}: {}", out.stderr);
+        assert!(
+            out.stderr.contains(extra[1]),
+            "names the file: {}",
+            out.stderr
+        );
+    }
+    let out = run(
+        dir.path(),
+        &["replan", "p.json", "--at", &busy, "--remove-node", &removed],
+    );
+    assert_eq!(out.code, 2, "{out:?}");
+    assert!(
+        out.stderr.contains("which the site removes"),
+        "{}",
+        out.stderr
+    );
+    assert!(
+        out.stderr
+            .contains("every UAV of the parent is on the new site"),
+        "{}",
+        out.stderr
+    );
+    let out = run(
+        dir.path(),
+        &[
+            "replan",
+            "p.json",
+            "--at",
+            "250",
+            "--add-node",
+            &added,
+            "--remove-node",
+            &removed,
+        ],
+    );
+    assert_eq!(out.code, 2, "{out:?}");
+}
