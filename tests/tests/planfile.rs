@@ -276,3 +276,30 @@ fn plan_file_of_a_plan_with_an_extra_path_does_not_panic() {
     assert_eq!(file.uavs.len(), plan.paths.len());
     assert!(!file.metrics.violations.is_empty());
 }
+
+/// Files written before task spans (operations version 2) existed still read, and their
+/// claims hold under this build: a cold plan and a replanned one (operations version 1),
+/// both written by the build of d1d3f0a (`tests/data/old-*.json`, pinned, never
+/// regenerated).
+#[test]
+fn old_plan_files_still_read_and_their_claims_hold() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    for (name, version) in [("old-cold.json", None), ("old-replanned.json", Some(1))] {
+        let f = omaco_model::PlanFile::read(&data.join(name)).unwrap();
+        assert_eq!(f.operations.as_ref().map(|o| o.version), version, "{name}");
+        let inst = f.instance(name).unwrap();
+        assert!(inst.task_spans.is_none(), "{name}");
+        assert_eq!(f.mismatches(&inst), Vec::<String>::new(), "{name}");
+        let report = omaco_model::check(&inst, &f.plan());
+        assert!(report.is_feasible(), "{name}: {:?}", report.violations);
+        // No task spans: written again, nothing of version 2 appears.
+        assert!(
+            f.nodes
+                .iter()
+                .all(|n| n.first_step.is_none() && n.last_step.is_none()),
+            "{name}"
+        );
+        let written = omaco_model::PlanFile::new(&inst, &f.plan(), f.planner.clone(), 0);
+        assert_eq!(written.operations.map(|o| o.version), None, "{name}");
+    }
+}

@@ -10,11 +10,13 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use omaco_graph::{EdgeInput, Node, Topology};
 use omaco_model::{
     HorizonMode, Plan, Problem, Scenario, SolverTable, check, evaluate, looping, state_at,
 };
 use omaco_repro::generate::{Kind, Spec, generate};
 use omaco_solver::replan::{self, Event};
+use omaco_solver::resite;
 use omaco_solver::{Silent, by_name};
 
 const BEGIN: &str = "<!-- operations:begin (cargo xtask operations) -->";
@@ -60,6 +62,10 @@ fn worst_wait(p: &Problem, plan: &Plan, at: usize) -> f64 {
     };
     let mut worst = 0.0f64;
     for i in 0..inst.task_count {
+        // A node removed at the event waits for nothing after it.
+        if inst.task_span(i).1 <= at {
+            continue;
+        }
         let w = flown.state.waiting(i) as usize;
         let next = (at..inst.horizon).find(|&k0| {
             (0..plan.paths.len()).any(|m| inst.at(&plan.paths[m], m, k0) == Some(i as u32))
@@ -68,6 +74,86 @@ fn worst_wait(p: &Problem, plan: &Plan, at: usize) -> f64 {
         worst = worst.max(gap as f64 * inst.step_seconds / inst.periods[i]);
     }
     worst
+}
+
+/// The id of the node the table adds.
+const NEW_NODE: &str = "new";
+
+/// The site with one more task node at the centroid of the others (its period their
+/// mean), joined to every node on a complete site, else to its two nearest.
+fn with_node(s: &Scenario) -> Result<Scenario> {
+    let nodes = s.topology.nodes();
+    let n = nodes.len() as f64;
+    let (cx, cy) = nodes
+        .iter()
+        .fold((0.0, 0.0), |(x, y), v| (x + v.x / n, y + v.y / n));
+    let mut all = nodes.to_vec();
+    all.push(Node {
+        id: NEW_NODE.into(),
+        x: cx.round() + 7.0,
+        y: cy.round() + 3.0,
+    });
+    let topology = if s.complete {
+        Topology::complete(all)?
+    } else {
+        let mut edges: Vec<EdgeInput> = s
+            .topology
+            .edges()
+            .iter()
+            .map(|e| EdgeInput {
+                a: e.a,
+                b: e.b,
+                length: Some(e.length),
+            })
+            .collect();
+        let mut near: Vec<usize> = (0..nodes.len()).collect();
+        let d = |i: usize| (nodes[i].x - cx).hypot(nodes[i].y - cy);
+        near.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
+        for &i in &near[..2] {
+            edges.push(EdgeInput {
+                a: i,
+                b: nodes.len(),
+                length: None,
+            });
+        }
+        Topology::new(all, &edges)?
+    };
+    let mut out = s.clone();
+    out.topology = topology;
+    out.periods.push(s.periods.iter().sum::<f64>() / n);
+    Ok(out)
+}
+
+/// The site without its last task node that starts no UAV (indices after it shift
+/// down), if it stays connected.
+fn without_last(s: &Scenario) -> Option<(usize, Scenario)> {
+    let r = (0..s.topology.node_count())
+        .rev()
+        .find(|i| !s.starts.contains(i))?;
+    let shift = |i: usize| if i > r { i - 1 } else { i };
+    let mut nodes = s.topology.nodes().to_vec();
+    nodes.remove(r);
+    let topology = if s.complete {
+        Topology::complete(nodes).ok()?
+    } else {
+        let edges: Vec<EdgeInput> = s
+            .topology
+            .edges()
+            .iter()
+            .filter(|e| e.a != r && e.b != r)
+            .map(|e| EdgeInput {
+                a: shift(e.a),
+                b: shift(e.b),
+                length: Some(e.length),
+            })
+            .collect();
+        Topology::new(nodes, &edges).ok()?
+    };
+    let mut out = s.clone();
+    out.topology = topology;
+    out.periods.remove(r);
+    out.starts = s.starts.iter().map(|&i| shift(i)).collect();
+    Some((r, out))
 }
 
 fn j_of(p: &Problem, plan: &Plan) -> (f64, f64) {
@@ -108,7 +194,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         let m = p.instance.uav_count();
         for &planner in PLANNERS {
             let parent = solve(&p, planner, 1)?;
-            let mut events: Vec<(String, usize, Vec<Event>, Scenario)> = Vec::new();
+            // (what, step, events, the scenario after the event, a new site).
+            type Case = (String, usize, Vec<Event>, Scenario, Option<Scenario>);
+            let mut events: Vec<Case> = Vec::new();
             for at in [k / 4, k / 2, 3 * k / 4] {
                 for lost in 0..m {
                     let mut after = scenario.clone();
@@ -121,6 +209,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
                         at,
                         vec![Event::Lose(lost)],
                         after,
+                        None,
                     ));
                 }
             }
@@ -135,6 +224,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
                     at,
                     vec![Event::AddUav(node)],
                     after,
+                    None,
                 ));
             }
             // Tighten the longest period by a third.
@@ -157,27 +247,75 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
                 at,
                 vec![Event::Period { node, seconds }],
                 after,
+                None,
             ));
+            // A node added at the centre, and the last node removed, at the first step
+            // from K/2 at which no UAV is on an edge of it (`resite`'s refusal otherwise).
+            let added = with_node(&scenario)?;
+            events.push((
+                format!("add node {} at {at}", NEW_NODE),
+                at,
+                Vec::new(),
+                added.clone(),
+                Some(added),
+            ));
+            if let Some((r, removed)) = without_last(&scenario) {
+                let n = r as u32;
+                let on = |v: u32| {
+                    v == n
+                        || p.graph
+                            .edge_of_virtual(v)
+                            .is_some_and(|e| p.graph.edge(e).a == n || p.graph.edge(e).b == n)
+                };
+                if let Some(at) = (at..k - 1).find(|&s| parent.paths.iter().all(|q| !on(q[s - 1])))
+                {
+                    events.push((
+                        format!("remove node {} at {at}", p.instance.labels[n as usize]),
+                        at,
+                        Vec::new(),
+                        removed.clone(),
+                        Some(removed),
+                    ));
+                }
+            }
             let planner_box = by_name(planner, &table())?;
-            for (what, at, evs, after) in events {
+            for (what, at, evs, after, new_site) in events {
                 let t0 = Instant::now();
-                let r = replan::replan(
-                    &p,
-                    &parent,
-                    at,
-                    k,
-                    &evs,
-                    planner_box.as_ref(),
-                    2,
-                    &mut Silent,
-                )?;
+                let r = match &new_site {
+                    None => replan::replan(
+                        &p,
+                        &parent,
+                        at,
+                        k,
+                        &evs,
+                        planner_box.as_ref(),
+                        2,
+                        &mut Silent,
+                    )?,
+                    Some(new_site) => {
+                        resite::replan_site(
+                            &p,
+                            &parent,
+                            at,
+                            new_site,
+                            &evs,
+                            planner_box.as_ref(),
+                            2,
+                            &mut Silent,
+                        )?
+                        .0
+                    }
+                };
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
                 let report = check(&r.problem.instance, &r.plan);
-                let prefix = parent
-                    .paths
-                    .iter()
-                    .zip(&r.plan.paths)
-                    .all(|(a, b)| a[..at] == b[..at]);
+                // Node for node by position: a new site renumbers the virtual nodes.
+                let (old, new) = (&p.instance.positions, &r.problem.instance.positions);
+                let prefix = parent.paths.iter().zip(&r.plan.paths).all(|(a, b)| {
+                    a[..at]
+                        .iter()
+                        .zip(&b[..at])
+                        .all(|(&v, &w)| old[v as usize] == new[w as usize])
+                });
                 let (j1, j) = j_of(&r.problem, &r.plan);
                 let lost: Vec<usize> = evs
                     .iter()

@@ -162,7 +162,12 @@ fn table(
                 "never",
                 "-",
                 "-",
-                "unvisited",
+                // A node removed before K needs no visit (`docs/operations.md`).
+                if eval.retired.contains(&n.index) {
+                    "removed"
+                } else {
+                    "unvisited"
+                },
                 secs(instance.periods[n.index])
             );
             continue;
