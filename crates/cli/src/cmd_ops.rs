@@ -102,25 +102,6 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
             ));
         }
         said.extend(change.phrases());
-        return run(
-            &a.run,
-            &a.plan,
-            &file,
-            &bytes,
-            &problem,
-            &out,
-            said,
-            |p, planner, seed| {
-                resite::replan_site(&problem, &parent, at, scenario, &events, p, seed, planner)
-                    .map(|(done, _)| done)
-                    .map_err(|e| match e {
-                        e if e.is_site() => {
-                            replan::ReplanError::Site(format!("{flag} {}: {e}", path.display()))
-                        }
-                        e => e,
-                    })
-            },
-        );
     }
     run(
         &a.run,
@@ -130,7 +111,19 @@ pub fn replan(a: ReplanArgs) -> Result<ExitCode, Error> {
         &problem,
         &out,
         said,
-        |p, planner, seed| replan::replan(&problem, &file.plan(), at, k, &events, p, seed, planner),
+        |p, planner, seed| match &site {
+            None => replan::replan(&problem, &parent, at, k, &events, p, seed, planner),
+            Some((flag, path, scenario)) => {
+                resite::replan_site(&problem, &parent, at, scenario, &events, p, seed, planner)
+                    .map(|(done, _)| done)
+                    .map_err(|e| match e {
+                        e if e.is_site() => {
+                            replan::ReplanError::Site(format!("{flag} {}: {e}", path.display()))
+                        }
+                        e => e,
+                    })
+            }
+        },
     )
 }
 

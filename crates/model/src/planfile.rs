@@ -135,6 +135,32 @@ pub struct Parent {
     pub events: Vec<String>,
 }
 
+/// Spans from (first_step, last_step) entries of `key` (`uavs` or `nodes`): `None` when
+/// no entry has one, else each within 1..=`horizon` in order (defaults 1 and `horizon`).
+fn read_spans(
+    path: &str,
+    key: &str,
+    horizon: usize,
+    entries: impl Iterator<Item = (Option<usize>, Option<usize>)> + Clone,
+) -> Result<Option<Vec<crate::Span>>, PlanFileError> {
+    if entries.clone().all(|(f, l)| f.is_none() && l.is_none()) {
+        return Ok(None);
+    }
+    let mut spans = Vec::new();
+    for (i, (f, l)) in entries.enumerate() {
+        let (first, last) = (f.unwrap_or(1), l.unwrap_or(horizon));
+        if first == 0 || first > last || last > horizon {
+            return Err(PlanFileError::Invalid {
+                path: path.to_string(),
+                key: format!("{key}[{i}].first_step"),
+                message: format!("steps {first}..={last} do not lie in 1..={horizon} in order"),
+            });
+        }
+        spans.push(crate::Span { first, last });
+    }
+    Ok(Some(spans))
+}
+
 /// The hash recorded in [`Parent::hash`].
 pub fn file_hash(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -642,58 +668,16 @@ impl PlanFile {
         path: &str,
         task_count: usize,
     ) -> Result<Option<Vec<crate::Span>>, PlanFileError> {
-        let nodes = &self.nodes[..task_count];
-        if nodes
+        let nodes = self.nodes[..task_count]
             .iter()
-            .all(|u| u.first_step.is_none() && u.last_step.is_none())
-        {
-            return Ok(None);
-        }
-        let mut spans = Vec::with_capacity(task_count);
-        for (i, u) in nodes.iter().enumerate() {
-            let first = u.first_step.unwrap_or(1);
-            let last = u.last_step.unwrap_or(self.horizon);
-            if first == 0 || first > last || last > self.horizon {
-                return Err(PlanFileError::Invalid {
-                    path: path.to_string(),
-                    key: format!("nodes[{i}].first_step"),
-                    message: format!(
-                        "steps {first}..={last} do not lie in 1..={} in order",
-                        self.horizon
-                    ),
-                });
-            }
-            spans.push(crate::Span { first, last });
-        }
-        Ok(Some(spans))
+            .map(|u| (u.first_step, u.last_step));
+        read_spans(path, "nodes", self.horizon, nodes)
     }
 
     /// The spans of UAVs that join or leave (`None` when every UAV flies 1..=K).
     fn spans(&self, path: &str) -> Result<Option<Vec<crate::Span>>, PlanFileError> {
-        if self
-            .uavs
-            .iter()
-            .all(|u| u.first_step.is_none() && u.last_step.is_none())
-        {
-            return Ok(None);
-        }
-        let mut spans = Vec::with_capacity(self.uavs.len());
-        for (m, u) in self.uavs.iter().enumerate() {
-            let first = u.first_step.unwrap_or(1);
-            let last = u.last_step.unwrap_or(self.horizon);
-            if first == 0 || first > last || last > self.horizon {
-                return Err(PlanFileError::Invalid {
-                    path: path.to_string(),
-                    key: format!("uavs[{m}].first_step"),
-                    message: format!(
-                        "steps {first}..={last} do not lie in 1..={} in order",
-                        self.horizon
-                    ),
-                });
-            }
-            spans.push(crate::Span { first, last });
-        }
-        Ok(Some(spans))
+        let uavs = self.uavs.iter().map(|u| (u.first_step, u.last_step));
+        read_spans(path, "uavs", self.horizon, uavs)
     }
 
     /// Where the file's claimed metrics differ from those recomputed on `instance`
