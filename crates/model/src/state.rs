@@ -70,10 +70,31 @@ impl Instance {
         path.get(k0 - first).copied()
     }
 
-    /// f_{1,i} / c from the state (0 at a cold start).
+    /// f_{1,i} / c from the state (0 at a cold start). A node whose span begins after
+    /// step 1 starts as at a cold start, at its first step (`docs/operations.md`).
     #[inline]
     pub fn initial_waiting(&self, i: usize) -> u32 {
+        if self.task_span(i).0 > 0 {
+            return 0;
+        }
         self.state.as_ref().map_or(0, |s| s.waiting(i))
+    }
+
+    /// 0-based steps `first..end` over which task node `i` counts (periods, J1, entropy,
+    /// (3)): `0..K` unless the node was added or removed by a replan.
+    #[inline]
+    pub fn task_span(&self, i: usize) -> (usize, usize) {
+        match self.task_spans.as_ref().and_then(|s| s.get(i)) {
+            Some(s) => (s.first.saturating_sub(1), s.last.min(self.horizon)),
+            None => (0, self.horizon),
+        }
+    }
+
+    /// Whether (3) asks a visit of task node `i`: a node still a task at step K. A node
+    /// removed before the end no longer needs visiting (its periods until then count).
+    #[inline]
+    pub fn needs_visit(&self, i: usize) -> bool {
+        self.task_span(i).1 >= self.horizon
     }
 }
 
@@ -88,13 +109,20 @@ pub fn state_at(instance: &Instance, plan: &Plan, step: usize) -> Option<Flown> 
     let k_end = step - 1;
     let n = instance.task_count;
     // Last visit before or at k_end, as a signed step (negative: from the initial state).
+    // A node added after step 1 is measured from its first step, as at a cold start, and
+    // only visits within a node's span count.
     let mut last: Vec<i64> = (0..n)
-        .map(|i| -(instance.initial_waiting(i) as i64))
+        .map(|i| match instance.task_span(i).0 {
+            0 => -(instance.initial_waiting(i) as i64),
+            lo => lo as i64,
+        })
         .collect();
     for k0 in 0..=k_end {
         for (m, p) in plan.paths.iter().enumerate() {
             if let Some(v) = instance.at(p, m, k0)
                 && (v as usize) < n
+                && (instance.task_span(v as usize).0..instance.task_span(v as usize).1)
+                    .contains(&k0)
             {
                 last[v as usize] = k0 as i64;
             }
@@ -102,7 +130,7 @@ pub fn state_at(instance: &Instance, plan: &Plan, step: usize) -> Option<Flown> 
     }
     let waiting_steps = last
         .iter()
-        .map(|&l| Some((k_end as i64 - l) as u32))
+        .map(|&l| Some((k_end as i64 - l).max(0) as u32))
         .collect();
     let mut positions = Vec::with_capacity(plan.paths.len());
     let mut previous = Vec::with_capacity(plan.paths.len());
