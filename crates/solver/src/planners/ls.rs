@@ -424,6 +424,11 @@ const MAX_DETOUR: u32 = 3;
 /// the 18 quality sites, median J lower on 10, equal on 4, higher by under 3 % on 4).
 const COLONY_SHARE: f64 = 0.05;
 
+/// The same share in a loop plan. There the colony run is the seed that meets the periods
+/// across the wrap: paper-complete-10 flown three laps met every period across both seams
+/// in 8 seeds of 10 with 30 %, in 2 with 5 % (`cargo xtask operations`).
+const COLONY_SHARE_LOOP: f64 = 0.3;
+
 /// The share of the improvement rounds spent on fresh rollouts of the target policy before
 /// the search settles on one incumbent (a fifth before).
 const FRESH_SHARE: f64 = 0.05;
@@ -949,7 +954,13 @@ impl Planner for OmacoLs {
                 offer(&mut best, &mut most_punctual, Found::of(b, costs));
             },
         );
-        let colony_effort = ((self.effort as f64 * COLONY_SHARE) as usize).max(1);
+        let colony_effort = ((self.effort as f64
+            * if problem.instance.is_loop() {
+                COLONY_SHARE_LOOP
+            } else {
+                COLONY_SHARE
+            }) as usize)
+            .max(1);
         let ants = 15.min(colony_effort);
         let params = ColonyParams {
             ants,
