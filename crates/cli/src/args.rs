@@ -18,7 +18,8 @@ Examples:
   omaco import-graph grid.graph --scale 100 --out grid.toml
   omaco size paper-complete-10                  # how many UAVs, beside the lower bound
 
-Exit codes: 0 success, 1 `verify` found a problem, 2 bad input.
+Exit codes: 0 success, 1 `verify` found a problem, 2 bad input, 3 the plan written breaks a
+constraint (`solve`, `replan`, `continue`), 130 / 143 interrupted.
 Guide: docs/cli.md";
 
 const SOLVE_HELP: &str = "\
@@ -295,6 +296,15 @@ fn non_negative_f64(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A change of heading in [0, 180] degrees: no turn is sharper than turning back.
+fn degrees(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..=180.0).contains(&x) => Ok(x),
+        Ok(_) => Err("must lie in [0, 180] degrees (180: turning back)".into()),
+        Err(_) => Err(format!("{s:?} is not a number")),
+    }
+}
+
 fn origin(s: &str) -> Result<omaco_cli::geo::Origin, String> {
     omaco_cli::geo::Origin::parse(s).map_err(|e| e.to_string())
 }
@@ -534,7 +544,7 @@ pub struct ExportArgs {
     pub end: Option<EndArg>,
     /// Turns sharper than this (change of heading, degrees) are reported [default: 90]
     /// (missions)
-    #[arg(long, value_name = "DEG", value_parser = non_negative_f64, allow_hyphen_values = true)]
+    #[arg(long, value_name = "DEG", value_parser = degrees, allow_hyphen_values = true)]
     pub turn_threshold: Option<f64>,
     /// Output file (geojson, csv) or folder (qgc-wpl, qgc-plan)
     #[arg(short, long, value_name = "PATH")]

@@ -1,10 +1,10 @@
-//! Removing this process's temporary files when it is interrupted: on SIGINT or SIGTERM a
-//! watcher thread deletes, in every folder registered with [`watch`], the files this
-//! process may have left half-written (`.omaco-<pid>-N.tmp` of `write_atomic`, the probe
-//! `.omaco-probe-<pid>.tmp`, the staging folder `.omaco-stage.<pid>.tmp`), then exits with
-//! 128 + the signal (130, 143) as a shell expects. Files of other processes, and the
-//! finished outputs, are never touched: a rename either happened (the new file is whole)
-//! or did not (the old one is intact).
+//! Removing this process's temporary files when it is interrupted: on SIGHUP (a closed
+//! terminal), SIGINT or SIGTERM a watcher thread deletes, in every folder registered with
+//! [`watch`], the files this process may have left half-written (`.omaco-<pid>-N.tmp` of
+//! `write_atomic`, the probe `.omaco-probe-<pid>.tmp`, the staging folder
+//! `.omaco-stage.<pid>.tmp`), then exits with 128 + the signal (129, 130, 143) as a shell
+//! expects. Files of other processes, and the finished outputs, are never touched: a rename
+//! either happened (the new file is whole) or did not (the old one is intact).
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -15,8 +15,8 @@ static FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 /// Starts the watcher thread. Without it the default action of the signals (die at once)
 /// would leave the temporary files behind.
 pub fn install() {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGHUP, SIGINT, SIGTERM]) else {
         return;
     };
     let _ = std::thread::Builder::new()

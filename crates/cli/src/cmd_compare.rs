@@ -68,7 +68,7 @@ pub fn run(a: CompareArgs) -> Result<ExitCode, Error> {
                     .map(|n| n.max_period / instance.periods[n.index])
                     .fold(0.0, f64::max);
                 let report = omaco_model::check(instance, &outcome.plan);
-                let violations = report.violations.len();
+                let violations = report.total();
                 let feasibility = omaco_model::Feasibility::of(&report, &eval);
                 bar.inc(1);
                 Ok(Run {

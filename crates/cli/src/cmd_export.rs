@@ -59,9 +59,13 @@ pub fn run(a: ExportArgs) -> Result<ExitCode, Error> {
     }
     let (file, instance) = common::read_plan(&a.plan)?;
     export::check_nodes(&file).map_err(|e| anyhow!("{}: {e}", a.plan.display()))?;
-    let violations = omaco_model::check(&instance, &file.plan()).violations.len();
+    if !matches!(a.format, ExportFormat::Csv) || a.origin.is_some() {
+        export::check_geo(&file, a.origin.unwrap_or_default())
+            .map_err(|e| anyhow!("{}: {e}", a.plan.display()))?;
+    }
+    let violations = omaco_model::check(&instance, &file.plan()).total();
     if violations > 0 {
-        eprintln!(
+        crate::errors::say!(
             "omaco: warning: the plan breaks {violations} constraint(s); see omaco verify {}",
             a.plan.display()
         );

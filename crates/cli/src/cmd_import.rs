@@ -70,7 +70,7 @@ pub fn run(a: ImportArgs) -> Result<ExitCode, Error> {
     );
     common::print(&s)?;
     for w in &how.warnings {
-        eprintln!("omaco: warning: {w}");
+        crate::errors::say!("omaco: warning: {w}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -372,7 +372,7 @@ fn run(
         common::cost(m.j2.unwrap_or(f64::INFINITY)),
         common::cost(m.j.unwrap_or(f64::INFINITY)),
         inst.horizon,
-        report.swaps.len()
+        report.swap_count()
     );
     let _ = writeln!(s, "time          {:.3} s", elapsed.as_secs_f64());
     let _ = writeln!(s, "wrote         {}", out.display());

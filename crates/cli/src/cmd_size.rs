@@ -67,7 +67,7 @@ pub fn run(a: SizeArgs) -> Result<ExitCode, Error> {
             } else {
                 format!("M = {}", t.uavs)
             };
-            eprintln!(
+            crate::errors::say!(
                 "omaco: size: {what}: {met}/{} seeds meet the periods, best J {}",
                 t.runs.len(),
                 common::cost(t.best_costs.j)

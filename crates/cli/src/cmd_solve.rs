@@ -61,18 +61,22 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     timings.lap("planner, budget");
     if !a.quiet {
         if colony && a.rollouts.is_some() {
-            eprintln!("omaco: note: --rollouts is for non-colony planners; {name} ignores it");
+            crate::errors::say!(
+                "omaco: note: --rollouts is for non-colony planners; {name} ignores it"
+            );
         }
         // omaco-ls takes its effort from ants × iterations (or --rollouts).
         let effort_from_table = planner.params().contains_key("effort");
         if !colony && !effort_from_table && (a.ants.is_some() || a.iterations.is_some()) {
-            eprintln!(
+            crate::errors::say!(
                 "omaco: note: --ants and --iterations are for the colony planners; {name} \
                  ignores them (use --rollouts)"
             );
         }
         if !colony && a.pheromone.is_some() {
-            eprintln!("omaco: note: --pheromone is for the colony planners; {name} ignores it");
+            crate::errors::say!(
+                "omaco: note: --pheromone is for the colony planners; {name} ignores it"
+            );
         }
     }
 
@@ -202,7 +206,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let _ = writeln!(
         s,
         "violations    {}{}",
-        m.violations.len(),
+        m.violation_count(),
         if m.swaps > 0 {
             format!(" (and {} edge swaps)", m.swaps)
         } else {
@@ -224,7 +228,10 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     common::print(&s)?;
     timings.lap("summary");
     if a.timings {
-        eprint!("{}", timings.report());
+        {
+            use std::io::Write as _;
+            let _ = write!(std::io::stderr(), "{}", timings.report());
+        }
     }
     Ok(if feasibility.is_feasible() {
         ExitCode::SUCCESS

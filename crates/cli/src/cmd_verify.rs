@@ -57,7 +57,16 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
             );
         }
     }
-    let _ = writeln!(s, "violations    {}", report.violations.len());
+    let _ = writeln!(
+        s,
+        "violations    {}{}",
+        report.total(),
+        listed(
+            report.total(),
+            report.violations.len(),
+            " of each constraint"
+        )
+    );
     for v in &report.violations {
         let step = v.step.map(|k| k.to_string()).unwrap_or_else(|| "-".into());
         let uav = v.uav.map(|m| m.to_string()).unwrap_or_else(|| "-".into());
@@ -67,7 +76,12 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
             v.constraint, v.detail
         );
     }
-    let _ = writeln!(s, "edge swaps    {}", report.swaps.len());
+    let _ = writeln!(
+        s,
+        "edge swaps    {}{}",
+        report.swap_count(),
+        listed(report.swap_count(), report.swaps.len(), "")
+    );
     for w in &report.swaps {
         let _ = writeln!(
             s,
@@ -112,4 +126,13 @@ pub fn run(a: VerifyArgs) -> Result<ExitCode, Error> {
     } else {
         ExitCode::from(CHECK_FAILED)
     })
+}
+
+/// ` (first 1000 of each constraint listed)` where the checker counted more than it listed.
+fn listed(total: usize, shown: usize, per: &str) -> String {
+    if total > shown {
+        format!(" (first {}{per} listed)", omaco_model::LISTED)
+    } else {
+        String::new()
+    }
 }

@@ -523,10 +523,12 @@ pub fn write_folder(
     fill: impl FnOnce(&Path) -> Result<Vec<String>, Error>,
 ) -> Result<Vec<PathBuf>, Error> {
     let exists = dir.is_dir();
-    if !exists && dir.exists() {
+    if !exists && let Ok(m) = std::fs::metadata(dir) {
         return Err(anyhow!(
-            "--out {}: is a file, expected a folder",
-            dir.display()
+            "--out {}: is {}, not a folder; --out names a folder to write the files into \
+             (an existing folder or a new name), and nothing else is written",
+            dir.display(),
+            omaco_graph::input::kind_of(&m)
         ));
     }
     // A short staging name, so that a long folder name still leaves room for it.

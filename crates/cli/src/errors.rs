@@ -15,9 +15,20 @@ pub const BAD_INPUT: u8 = 2;
 /// Exit code of `verify` when the plan breaks a constraint or a claim does not hold.
 pub const CHECK_FAILED: u8 = 1;
 
+/// `eprintln!` that never panics: stderr may be closed or full (`2> /dev/full`), and a
+/// message that cannot be shown must not turn the exit code into an abort.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+#[allow(unused_imports)] // the Python package compiles this module and writes no lines itself
+pub(crate) use say;
+
 /// Prints `e` as one line and gives the exit code of bad input.
 pub fn report(e: &Error) -> ExitCode {
-    eprintln!("omaco: error: {}", one_line(&format!("{e:#}")));
+    say!("omaco: error: {}", one_line(&format!("{e:#}")));
     ExitCode::from(BAD_INPUT)
 }
 
@@ -50,7 +61,7 @@ pub fn clap_exit(e: clap::Error) -> ExitCode {
             ExitCode::SUCCESS
         }
         MissingSubcommand | DisplayHelpOnMissingArgumentOrSubcommand => {
-            eprintln!(
+            say!(
                 "omaco: error: a subcommand is required (solve, verify, evaluate, compare, \
                  plot, export, import-graph, view, size); see omaco --help"
             );
@@ -78,7 +89,7 @@ pub fn clap_exit(e: clap::Error) -> ExitCode {
             } else {
                 message
             };
-            eprintln!("omaco: error: {message} (see --help)");
+            say!("omaco: error: {message} (see --help)");
             ExitCode::from(BAD_INPUT)
         }
     }
@@ -97,7 +108,7 @@ pub fn install_panic_hook() {
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        eprintln!("omaco: error: internal error{at}: {what} (please report this bug)");
+        say!("omaco: error: internal error{at}: {what} (please report this bug)");
     }));
 }
 
@@ -265,7 +276,13 @@ fn missing_folder(folder: &Path) -> Option<String> {
         so_far.push(part);
         match std::fs::metadata(&so_far) {
             Ok(m) if m.is_dir() => continue,
-            Ok(_) => return Some(format!("{} is a file, not a folder", so_far.display())),
+            Ok(m) => {
+                return Some(format!(
+                    "{} is {}, not a folder",
+                    so_far.display(),
+                    omaco_graph::input::kind_of(&m)
+                ));
+            }
             Err(_) => return Some(format!("folder {} does not exist", so_far.display())),
         }
     }
@@ -284,8 +301,12 @@ pub fn writable_file(path: &Path, flag: &str) -> Result<(), Error> {
             path.display()
         ));
     }
-    if path.file_name().is_none() {
-        return Err(anyhow!("{flag} {}: not a file name", path.display()));
+    // `newdir/` has the file name `newdir` to Path, but no file can be created there.
+    if path.file_name().is_none() || path.as_os_str().to_string_lossy().ends_with('/') {
+        return Err(anyhow!(
+            "{flag} {}: names a folder, not a file; give a file name",
+            path.display()
+        ));
     }
     let folder = folder_of(path);
     if let Some(why) = missing_folder(&folder) {

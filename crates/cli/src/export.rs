@@ -103,6 +103,29 @@ pub fn check_nodes(file: &PlanFile) -> Result<(), ExportError> {
     Ok(())
 }
 
+/// Refuses a site that degrees around `origin` cannot hold: a node whose latitude would
+/// leave ±85° or that lies more than half way round in longitude. The projection of
+/// `geo` is meant for sites of some km; beyond that the degrees would be wrong, not only
+/// imprecise (a node at x = 1e15 m would land at some arbitrary longitude).
+pub fn check_geo(file: &PlanFile, origin: crate::geo::Origin) -> Result<(), ExportError> {
+    use crate::geo::{EARTH_RADIUS_M, MAX_ORIGIN_LATITUDE};
+    let half_round = std::f64::consts::PI * EARTH_RADIUS_M * origin.lat.to_radians().cos();
+    for (i, n) in file.nodes.iter().enumerate() {
+        let (lat, _) = origin.to_geo(n.x, n.y);
+        if !(lat.abs() <= MAX_ORIGIN_LATITUDE && n.x.abs() <= half_round) {
+            return Err(ExportError(format!(
+                "nodes[{i}] ({}) at ({}, {}) m lies beyond what degrees around the origin \
+                 {origin} can hold (latitude within ±{MAX_ORIGIN_LATITUDE}°, less than half \
+                 way round); give another --origin, or export csv without one",
+                n.label,
+                omaco_graph::number(n.x),
+                omaco_graph::number(n.y)
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn positions(file: &PlanFile) -> (Vec<[f64; 2]>, usize) {
     let pos = file.nodes.iter().map(|n| [n.x, n.y]).collect();
     let tasks = file
@@ -446,6 +469,7 @@ mod tests {
                 min_entropy: 0.0,
                 per_node: Vec::new(),
                 violations: Vec::new(),
+                violations_total: None,
                 swaps: 0,
                 forced_moves: 0,
                 idleness: None,

@@ -2,7 +2,8 @@
 //! plans (user guide: `docs/cli.md`).
 //!
 //! Exit codes: 0 success; 1 `verify` found violations or claims that do not hold; 2 bad
-//! input of any kind (one line on stderr, `omaco: error: ...`); 130 / 143 interrupted by
+//! input of any kind (one line on stderr, `omaco: error: ...`); 3 the plan that `solve`,
+//! `replan` or `continue` wrote breaks a constraint; 130 / 143 interrupted by
 //! SIGINT / SIGTERM (temporary files removed, outputs untouched). Library errors become
 //! messages in one place, [`errors`].
 

@@ -23,6 +23,7 @@
 //! the report counts the turns sharper than a threshold so that a user sees where the
 //! vehicle will slow down.
 
+use omaco_graph::number;
 use omaco_model::PlanFile;
 use omaco_model::planfile::NodeKind;
 
@@ -107,8 +108,11 @@ impl Default for MissionSettings {
 #[non_exhaustive]
 pub enum MissionError {
     #[error(
-        "--altitude {altitude} with --altitude-step {step} puts UAV {uav} at {top} m; \
-         altitudes must lie in [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m relative to home"
+        "--altitude {} with --altitude-step {} puts UAV {uav} at {} m; \
+         altitudes must lie in [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m relative to home",
+        number(*.altitude),
+        number(*.step),
+        number(*.top)
     )]
     Altitude {
         altitude: f64,
@@ -116,7 +120,11 @@ pub enum MissionError {
         uav: usize,
         top: f64,
     },
-    #[error("--min-speed {min} and --max-speed {max}: need 0 < min <= max <= {MAX_SPEED_M_S} m/s")]
+    #[error(
+        "--min-speed {} and --max-speed {}: need 0 < min <= max <= {MAX_SPEED_M_S} m/s",
+        number(*.min),
+        number(*.max)
+    )]
     SpeedBounds { min: f64, max: f64 },
     #[error(
         "UAV {uav}: the leg from step {from_step} to step {to_step} ({length:.1} m in \
@@ -134,7 +142,7 @@ pub enum MissionError {
     },
     #[error("UAV {uav}: the path is empty; there is nothing to fly")]
     Empty { uav: usize },
-    #[error("{what} {value} must be finite and >= 0")]
+    #[error("{what} {} must be finite and >= 0", number(*.value))]
     Setting { what: &'static str, value: f64 },
 }
 

@@ -782,7 +782,7 @@ fn unwritable_outputs_say_why_before_the_search() {
     bad(
         d,
         &args,
-        &["afile is a file, not a folder"],
+        &["afile is a regular file, not a folder"],
         &["does not exist"],
     );
     let mut args = vec!["solve", "--out", "nope/x.json"];
@@ -793,8 +793,8 @@ fn unwritable_outputs_say_why_before_the_search() {
 }
 
 #[test]
-fn sigterm_and_sigint_leave_the_old_plan_and_no_temporary_file() {
-    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+fn sigterm_sigint_and_sighup_leave_the_old_plan_and_no_temporary_file() {
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
         let dir = TempDir::new().unwrap();
         let d = dir.path();
         let plan = d.join("plan.json");
@@ -1015,6 +1015,227 @@ fn unlisted_inputs_are_refused_or_said_briefly() {
         "{text}"
     );
     assert!(!text.contains("0.00000000000"));
+}
+
+/// A copy of the plan at `plan` with `edit` applied to its JSON, written as `name`.
+fn mutated(plan: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
+    let mut v: serde_json::Value = serde_json::from_slice(&fs::read(plan).unwrap()).unwrap();
+    edit(&mut v);
+    let p = plan.with_file_name(name);
+    fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+    p
+}
+
+/// The cases of `docs/hardening-cases.md` that were found wrong, one assertion each.
+#[test]
+fn second_hostile_pass_regressions() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let plan = a_plan(d);
+    // A plan where every UAV sits on one node: counted exactly, listed briefly, exit 1.
+    mutated(&plan, "herd.json", |v| {
+        for u in v["uavs"].as_array_mut().unwrap() {
+            u["path"] = serde_json::json!(vec![0; 500]);
+        }
+    });
+    let out = Command::cargo_bin("omaco")
+        .unwrap()
+        .current_dir(d)
+        .args(["verify", "herd.json"])
+        .timeout(LIMIT)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let said = String::from_utf8_lossy(&out.stdout);
+    // (6): 3 × 499 stays; (2): 2 × 500 collisions (no common base: starts differ or not,
+    // the count is exact); (3): 9 nodes never visited; (5) where a start differs.
+    let head = said.lines().find(|l| l.starts_with("violations")).unwrap();
+    assert!(
+        head.ends_with("(first 1000 of each constraint listed)"),
+        "{head}"
+    );
+    let listed = said
+        .lines()
+        .filter(|l| l.starts_with("  constraint"))
+        .count();
+    let total: usize = head.split_whitespace().nth(1).unwrap().parse().unwrap();
+    assert!(
+        total > listed && listed <= 5 * 1000,
+        "{head}: {listed} listed"
+    );
+    // A self-loop or a twice-listed neighbour in a map: refused at its line.
+    let text = fs::read_to_string(GRID).unwrap();
+    fs::write(
+        d.join("loop.graph"),
+        text.replacen("\n5\nE\n76", "\n0\nE\n76", 1),
+    )
+    .unwrap();
+    bad(
+        d,
+        &["import-graph", "loop.graph", "--out", "l.toml"],
+        &["loop.graph:15: ", "vertex 0 lists itself", "self-loop"],
+        &[],
+    );
+    fs::write(
+        d.join("twice.graph"),
+        text.replacen("\n5\nE\n76", "\n1\nE\n76", 1),
+    )
+    .unwrap();
+    bad(
+        d,
+        &["import-graph", "twice.graph", "--out", "l.toml"],
+        &["twice.graph:15: ", "lists neighbour 1 twice"],
+        &[],
+    );
+    // A byte-order mark before a map is read past, as before a scenario.
+    fs::write(d.join("bom.graph"), format!("\u{feff}{text}")).unwrap();
+    assert_eq!(
+        run(d, &["import-graph", "bom.graph", "--out", "b.toml"]).code,
+        Some(0)
+    );
+    // Folder outputs say what the path is instead.
+    fs::write(d.join("afile"), b"x").unwrap();
+    for (out, what) in [
+        ("/dev/null", "is a character device"),
+        ("afile", "is a regular file"),
+    ] {
+        for args in [
+            &["export", "plan.json", "--format", "qgc-wpl", "--out", out][..],
+            &["plot", "plan.json", "--out", out][..],
+        ] {
+            bad(
+                d,
+                args,
+                &[what, "not a folder", "new name"],
+                &["is a file,"],
+            );
+        }
+    }
+    // A trailing slash names a folder: refused before the search, not after it.
+    bad(
+        d,
+        &["solve", "-q", "--out", "newdir/"],
+        &["names a folder"],
+        &["a part of"],
+    );
+    // Flags out of range, and their numbers short.
+    bad(
+        d,
+        &[
+            "export",
+            "plan.json",
+            "--format",
+            "qgc-wpl",
+            "--turn-threshold",
+            "400",
+            "--out",
+            "w",
+        ],
+        &["--turn-threshold", "[0, 180]"],
+        &[],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            "plan.json",
+            "--format",
+            "qgc-wpl",
+            "--altitude",
+            "1e308",
+            "--out",
+            "w",
+        ],
+        &["--altitude 1e308"],
+        &["000000000000"],
+    );
+    bad(
+        d,
+        &[
+            "export",
+            "plan.json",
+            "--format",
+            "qgc-plan",
+            "--min-speed",
+            "1e300",
+            "--out",
+            "w",
+        ],
+        &["--min-speed 1e300"],
+        &["000000000000"],
+    );
+    // Plan files: an array, a self-loop, coordinates no distance can hold.
+    fs::write(d.join("array.json"), b"[1, 2]").unwrap();
+    bad(
+        d,
+        &["verify", "array.json"],
+        &["array.json:1:1", "JSON array"],
+        &["format"],
+    );
+    mutated(&plan, "self.json", |v| {
+        v["edges"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!([3, 3]))
+    });
+    bad(
+        d,
+        &["verify", "self.json"],
+        &["self.json", "joins node 3 to itself"],
+        &[],
+    );
+    mutated(&plan, "far.json", |v| {
+        v["nodes"][0]["x"] = serde_json::json!(1e300)
+    });
+    for cmd in ["verify", "evaluate"] {
+        bad(
+            d,
+            &[cmd, "far.json"],
+            &["far.json", "nodes[0].x", "1e300", "±1e15"],
+            &[],
+        );
+    }
+    // Within ±1e15 m but beyond what degrees hold: refused by the geographic exports.
+    mutated(&plan, "wide.json", |v| {
+        v["nodes"][0]["x"] = serde_json::json!(1e15)
+    });
+    for f in ["geojson", "qgc-wpl"] {
+        bad(
+            d,
+            &["export", "wide.json", "--format", f, "--out", "w.out"],
+            &["wide.json", "nodes[0]", "degrees"],
+            &[],
+        );
+    }
+    assert_eq!(
+        run(
+            d,
+            &["export", "wide.json", "--format", "csv", "--out", "w.csv"]
+        )
+        .code,
+        Some(0)
+    );
+    // A socket is named as one (it cannot even be opened).
+    let sock = std::os::unix::net::UnixListener::bind(d.join("sock")).unwrap();
+    bad(
+        d,
+        &["verify", "sock"],
+        &["sock: is a socket", "regular file"],
+        &[],
+    );
+    drop(sock);
+    // An error with stderr full: exit 2 all the same, no abort.
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let st = std::process::Command::new(assert_cmd::cargo::cargo_bin("omaco"))
+        .current_dir(d)
+        .args(["verify", "nope.json"])
+        .stderr(full)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2), "{st:?}");
 }
 
 // ---------------------------------------------------------------------------------------

@@ -16,7 +16,14 @@ pub const MAX_TEXT_BYTES: u64 = 64 * 1024 * 1024;
 /// which); `FileTooLarge` over the limit; `InvalidData` for text that is not UTF-8; and
 /// whatever opening the file gives (`NotFound`, `PermissionDenied`).
 pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
-    let file = open_nonblocking(path)?;
+    let file = match open_nonblocking(path) {
+        Ok(f) => f,
+        // A socket cannot be opened at all (ENXIO): say what it is, not why open failed.
+        Err(e) => match std::fs::metadata(path) {
+            Ok(meta) if !meta.is_file() && !meta.is_dir() => return Err(not_regular(&meta)),
+            _ => return Err(e),
+        },
+    };
     let meta = file.metadata()?;
     if meta.is_dir() {
         return Err(io::Error::new(
@@ -25,10 +32,7 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
         ));
     }
     if !meta.is_file() {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("is {}, not a regular file", kind_of(&meta)),
-        ));
+        return Err(not_regular(&meta));
     }
     if meta.len() > limit {
         return Err(too_large(limit));
@@ -41,6 +45,13 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
         return Err(too_large(limit));
     }
     Ok(text)
+}
+
+fn not_regular(meta: &std::fs::Metadata) -> io::Error {
+    io::Error::new(
+        io::ErrorKind::InvalidInput,
+        format!("is {}, not a regular file", kind_of(meta)),
+    )
 }
 
 fn too_large(limit: u64) -> io::Error {

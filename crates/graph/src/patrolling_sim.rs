@@ -24,32 +24,45 @@ pub fn read(path: &Path, scale: f64) -> Result<Topology, Error> {
 
 /// Parses the text of a `.graph` file; `name` is used in error messages.
 pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(Error::MapFile {
+            path: name.to_string(),
+            message: format!("scale {scale} must be finite and > 0"),
+        });
+    }
+    // The line of the last token read, for every message after it.
+    let line = std::cell::Cell::new(1);
     let fail = |message: String| Error::MapFile {
-        path: name.to_string(),
+        path: format!("{name}:{}", line.get()),
         message,
     };
-    if !(scale.is_finite() && scale > 0.0) {
-        return Err(fail(format!("scale {scale} must be finite and > 0")));
-    }
-    let mut tokens = text.split_whitespace().enumerate();
+    // A byte-order mark (some Windows editors write one) is no part of the first number.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut tokens = text
+        .lines()
+        .enumerate()
+        .flat_map(|(i, l)| l.split_whitespace().map(move |t| (i + 1, t)));
     let mut next = |what: &str| -> Result<&str, Error> {
-        tokens
+        let (at, t) = tokens
             .next()
-            .map(|(_, t)| t)
-            .ok_or_else(|| fail(format!("file ends early, expected {what}")))
+            .ok_or_else(|| fail(format!("file ends early, expected {what}")))?;
+        line.set(at);
+        Ok(t)
     };
-    fn num<T: std::str::FromStr>(tok: &str, what: &str, name: &str) -> Result<T, Error> {
-        tok.parse().map_err(|_| Error::MapFile {
-            path: name.to_string(),
-            message: format!("expected {what}, found {tok:?}"),
-        })
-    }
-    let n: usize = num(next("vertex count")?, "vertex count", name)?;
-    let _w: f64 = num(next("image width")?, "image width", name)?;
-    let _h: f64 = num(next("image height")?, "image height", name)?;
-    let res: f64 = num(next("resolution")?, "resolution", name)?;
-    let ox: f64 = num(next("x offset")?, "x offset", name)?;
-    let oy: f64 = num(next("y offset")?, "y offset", name)?;
+    let num = |tok: &str, what: &str| -> Result<f64, Error> {
+        tok.parse()
+            .map_err(|_| fail(format!("expected {what}, found {tok:?}")))
+    };
+    let int = |tok: &str, what: &str| -> Result<usize, Error> {
+        tok.parse()
+            .map_err(|_| fail(format!("expected {what}, found {tok:?}")))
+    };
+    let n = int(next("vertex count")?, "vertex count")?;
+    let _w = num(next("image width")?, "image width")?;
+    let _h = num(next("image height")?, "image height")?;
+    let res = num(next("resolution")?, "resolution")?;
+    let ox = num(next("x offset")?, "x offset")?;
+    let oy = num(next("y offset")?, "y offset")?;
     if !(res.is_finite() && res > 0.0) {
         return Err(fail(format!("resolution {res} must be > 0")));
     }
@@ -60,28 +73,43 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
     // (min, max) -> (sum of costs, count)
     let mut costs: BTreeMap<(usize, usize), (f64, u32, ())> = BTreeMap::new();
     for expect in 0..n {
-        let id: usize = num(next("vertex id")?, "vertex id", name)?;
+        let id = int(next("vertex id")?, "vertex id")?;
         if id != expect {
             return Err(fail(format!("vertex {expect} is numbered {id}")));
         }
-        let x: f64 = num(next("x")?, "x in pixels", name)?;
-        let y: f64 = num(next("y")?, "y in pixels", name)?;
-        let k: usize = num(next("neighbour count")?, "neighbour count", name)?;
+        let x = num(next("x")?, "x in pixels")?;
+        let y = num(next("y")?, "y in pixels")?;
+        let k = int(next("neighbour count")?, "neighbour count")?;
         if k > 64 {
             return Err(fail(format!("vertex {id} has {k} neighbours")));
         }
         let mut mine = std::collections::HashSet::new();
         for _ in 0..k {
-            let to: usize = num(next("neighbour id")?, "neighbour id", name)?;
+            let to = int(next("neighbour id")?, "neighbour id")?;
+            let to_line = line.get();
             let _dir = next("direction")?;
-            let cost: f64 = num(next("cost")?, "edge cost", name)?;
+            let cost = num(next("cost")?, "edge cost")?;
             if to >= n {
                 return Err(fail(format!(
                     "vertex {id} names neighbour {to}; only {n} vertices"
                 )));
             }
-            if to == id || !mine.insert(to) {
-                continue; // a loop or the same neighbour twice from one end: nothing new
+            // A self-loop would be a move that stays, which no patrol can fly ((6) in
+            // `model.md`); a neighbour listed twice from one end gives two costs for one
+            // edge. Neither occurs in the format's own maps: both are refused as typos
+            // rather than guessed at.
+            if to == id {
+                line.set(to_line);
+                return Err(fail(format!(
+                    "vertex {id} lists itself as a neighbour (a self-loop); an edge joins two \
+                     vertices"
+                )));
+            }
+            if !mine.insert(to) {
+                line.set(to_line);
+                return Err(fail(format!(
+                    "vertex {id} lists neighbour {to} twice; list each neighbour once"
+                )));
             }
             if !(cost.is_finite() && cost > 0.0) {
                 return Err(fail(format!(
@@ -110,7 +138,10 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
             length: Some(sum / count as f64 * res * scale),
         })
         .collect();
-    Topology::new(nodes, &edges).map_err(|e| fail(e.to_string()))
+    Topology::new(nodes, &edges).map_err(|e| Error::MapFile {
+        path: name.to_string(),
+        message: e.to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -129,6 +160,24 @@ mod tests {
         assert_eq!(t.edges()[0].length, 10.0);
         // directed costs 20 and 30: mean 25 px
         assert_eq!(t.edges()[1].length, 25.0);
+    }
+
+    #[test]
+    fn self_loops_and_twice_listed_neighbours_are_refused_at_their_line() {
+        // Vertex 1's second neighbour (line 23 of TINY) made 1 itself, then 0 again.
+        let looped = TINY.replacen("2\nS\n20", "1\nS\n20", 1);
+        let e = parse(&looped, "tiny", 1.0).unwrap_err().to_string();
+        assert!(e.starts_with("tiny:23: "), "{e}");
+        assert!(e.contains("vertex 1 lists itself"), "{e}");
+        let twice = TINY.replacen("2\nS\n20", "0\nS\n20", 1);
+        let e = parse(&twice, "tiny", 1.0).unwrap_err().to_string();
+        assert!(e.starts_with("tiny:23: "), "{e}");
+        assert!(e.contains("lists neighbour 0 twice"), "{e}");
+        // A bad number is located too.
+        let e = parse(&TINY.replacen("\n10\n\n1", "\nten\n\n1", 1), "tiny", 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("tiny:14: ") && e.contains("\"ten\""), "{e}");
     }
 
     #[test]

@@ -36,6 +36,11 @@ impl Constraint {
         }
     }
 
+    /// Its place in a report's counts.
+    fn slot(self) -> usize {
+        self as usize
+    }
+
     pub fn from_number(s: &str) -> Option<Self> {
         Some(match s {
             "2" => Constraint::OneUavPerNode,
@@ -87,76 +92,127 @@ pub struct Swap {
     pub nodes: [u32; 2],
 }
 
-/// What the checker found.
+/// How many violations of each constraint, and how many swaps, a report lists in full;
+/// the rest are counted only. A plan where every UAV collides at every step would
+/// otherwise hold K·M messages (gigabytes), none of which a reader can use past the first.
+pub const LISTED: usize = 1000;
+
+/// What the checker found: every violation and swap counted, the first `LISTED` of each
+/// kind listed in the order found.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Report {
+    /// The first `LISTED` violations of each constraint, in the checker's order.
     pub violations: Vec<Violation>,
+    /// The first `LISTED` swaps, in step order.
     pub swaps: Vec<Swap>,
+    /// Violations found, per constraint (`Constraint::slot`), listed or not.
+    counts: [usize; 5],
+    swap_count: usize,
 }
 
 impl Report {
     /// True when (1)-(7) hold (swaps are reported, not counted here).
     pub fn is_feasible(&self) -> bool {
-        self.violations.is_empty()
+        self.total() == 0
     }
 
+    /// Violations of `c` found, listed or not.
     pub fn count(&self, c: Constraint) -> usize {
-        self.violations.iter().filter(|v| v.constraint == c).count()
+        self.counts[c.slot()]
+    }
+
+    /// Violations found, listed or not.
+    pub fn total(&self) -> usize {
+        self.counts.iter().sum()
+    }
+
+    /// Swaps found, listed or not.
+    pub fn swap_count(&self) -> usize {
+        self.swap_count
+    }
+
+    /// True when some violation or swap was counted but not listed.
+    pub fn is_truncated(&self) -> bool {
+        self.total() > self.violations.len() || self.swap_count > self.swaps.len()
+    }
+
+    /// Counts a violation; lists it if fewer than `LISTED` of its constraint are. The
+    /// detail is formatted only then.
+    fn add(
+        &mut self,
+        constraint: Constraint,
+        step: Option<usize>,
+        uav: Option<usize>,
+        detail: impl FnOnce() -> String,
+    ) {
+        let n = &mut self.counts[constraint.slot()];
+        *n += 1;
+        if *n <= LISTED {
+            self.violations.push(Violation {
+                constraint,
+                step,
+                uav,
+                detail: detail(),
+            });
+        }
+    }
+
+    /// Counts the swaps of UAV `m` (0-based) with each of `others` over `nodes`; lists
+    /// them while fewer than `LISTED` are.
+    fn add_swaps(
+        &mut self,
+        step: usize,
+        m: usize,
+        nodes: [u32; 2],
+        others: impl ExactSizeIterator<Item = usize>,
+    ) {
+        self.swap_count += others.len();
+        let room = LISTED.saturating_sub(self.swaps.len());
+        self.swaps.extend(others.take(room).map(|o| Swap {
+            step,
+            uavs: [m + 1, o + 1],
+            nodes,
+        }));
     }
 }
 
 /// Checks a plan against constraints (2)-(6) of the instance, and counts swaps.
 /// O(K·M) time; never panics, whatever the plan holds.
 pub fn check(instance: &Instance, plan: &Plan) -> Report {
-    let mut violations = Vec::new();
-    let mut swaps = Vec::new();
+    let mut r = Report::default();
     let k = instance.horizon;
     let n = instance.node_count();
     let m_count = plan.paths.len();
-    let mut push = |c, step, uav, detail: String| {
-        violations.push(Violation {
-            constraint: c,
-            step,
-            uav,
-            detail,
-        })
-    };
     if m_count != instance.uav_count() {
-        push(
-            Constraint::OnePosition,
-            None,
-            None,
+        r.add(Constraint::OnePosition, None, None, || {
             format!(
                 "plan has {m_count} UAV paths; the instance has {} UAVs",
                 instance.uav_count()
-            ),
-        );
+            )
+        });
     }
     for (m, p) in plan.paths.iter().enumerate() {
         // A UAV that joins or leaves flies its span only (`state.rs`).
         let (first, len) = instance.span(m);
         if p.len() != len {
-            let what = if len == k {
-                format!("the horizon is {k} steps")
-            } else {
-                format!("it flies steps {}..={}", first + 1, first + len)
-            };
-            push(
-                Constraint::OnePosition,
-                None,
-                Some(m + 1),
-                format!("path has {} positions; {what}", p.len()),
-            );
+            r.add(Constraint::OnePosition, None, Some(m + 1), || {
+                let what = if len == k {
+                    format!("the horizon is {k} steps")
+                } else {
+                    format!("it flies steps {}..={}", first + 1, first + len)
+                };
+                format!("path has {} positions; {what}", p.len())
+            });
         }
         // Steps 1..=K only, as the literal form: a longer path is reported once above,
         // and what it holds after step K is no position of the plan.
         for (k0, &v) in p.iter().enumerate().take(len) {
             if v as usize >= n {
-                push(
+                r.add(
                     Constraint::OnePosition,
                     Some(first + k0 + 1),
                     Some(m + 1),
-                    format!("node {v} does not exist ({n} nodes)"),
+                    || format!("node {v} does not exist ({n} nodes)"),
                 );
             }
         }
@@ -171,37 +227,27 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             && let Some(&s) = instance.starts.get(m)
         {
             if q as usize >= n || s as usize >= n || !instance.adjacency.contains(q, s) {
-                push(
-                    Constraint::Start,
-                    Some(1),
-                    Some(m + 1),
-                    format!("state: node {q} before step 1 is not adjacent to start {s}"),
-                );
+                r.add(Constraint::Start, Some(1), Some(m + 1), || {
+                    format!("state: node {q} before step 1 is not adjacent to start {s}")
+                });
             } else if !instance.is_task(s) && p.get(1) == Some(&q) && len > 1 {
-                push(
-                    Constraint::Motion,
-                    Some(2),
-                    Some(m + 1),
-                    format!("turns back on virtual node {s} towards node {q}"),
-                );
+                r.add(Constraint::Motion, Some(2), Some(m + 1), || {
+                    format!("turns back on virtual node {s} towards node {q}")
+                });
             }
         }
         if let Some(&s) = instance.starts.get(m) {
             if !instance.is_task(s) && previous.is_none() {
-                push(
-                    Constraint::Start,
-                    Some(first + 1),
-                    Some(m + 1),
-                    format!("start {s} is not a task node"),
-                );
+                r.add(Constraint::Start, Some(first + 1), Some(m + 1), || {
+                    format!("start {s} is not a task node")
+                });
             }
             match p.first() {
-                Some(&v) if v != s => push(
-                    Constraint::Start,
-                    Some(first + 1),
-                    Some(m + 1),
-                    format!("starts at node {v}, not at its start {s}"),
-                ),
+                Some(&v) if v != s => {
+                    r.add(Constraint::Start, Some(first + 1), Some(m + 1), || {
+                        format!("starts at node {v}, not at its start {s}")
+                    })
+                }
                 _ => {}
             }
         }
@@ -212,25 +258,25 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
                 continue;
             }
             if a == b {
-                push(
+                r.add(
                     Constraint::Motion,
                     Some(first + k0 + 1),
                     Some(m + 1),
-                    format!("stays at node {a}"),
+                    || format!("stays at node {a}"),
                 );
             } else if !instance.adjacency.contains(a, b) {
-                push(
+                r.add(
                     Constraint::Motion,
                     Some(first + k0 + 1),
                     Some(m + 1),
-                    format!("jumps from node {a} to node {b}, which are not adjacent"),
+                    || format!("jumps from node {a} to node {b}, which are not adjacent"),
                 );
             } else if k0 >= 2 && !instance.is_task(a) && p[k0 - 2] == b {
-                push(
+                r.add(
                     Constraint::Motion,
                     Some(first + k0 + 1),
                     Some(m + 1),
-                    format!("turns back on virtual node {a} towards node {b}"),
+                    || format!("turns back on virtual node {a} towards node {b}"),
                 );
             }
         }
@@ -242,9 +288,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         |m: usize, p: &Vec<u32>, k0: usize| instance.at(p, m, k0).filter(|&v| (v as usize) < n);
     let mut stamp = vec![u32::MAX; n];
     let mut who = vec![0usize; n];
-    let mut dep_stamp = vec![u32::MAX; n];
-    let mut dep_head = vec![usize::MAX; n];
-    let mut dep_next = vec![usize::MAX; m_count];
+    let mut moves: Vec<((u32, u32), usize)> = Vec::with_capacity(m_count);
     let mut covered = vec![false; instance.task_count];
     for k0 in 0..k {
         for (m, p) in plan.paths.iter().enumerate() {
@@ -262,12 +306,9 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
                     && instance.starts.get(m) == Some(&v)
                     && instance.starts.get(other) == Some(&v);
                 if !shared_base {
-                    push(
-                        Constraint::OneUavPerNode,
-                        Some(k0 + 1),
-                        Some(m + 1),
-                        format!("UAVs {} and {} are both at node {v}", other + 1, m + 1),
-                    );
+                    r.add(Constraint::OneUavPerNode, Some(k0 + 1), Some(m + 1), || {
+                        format!("UAVs {} and {} are both at node {v}", other + 1, m + 1)
+                    });
                 }
             } else {
                 stamp[v as usize] = k0 as u32;
@@ -277,77 +318,57 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
         if k0 + 1 >= k {
             continue;
         }
-        // Every UAV leaving a node at this step, listed at that node (several may leave
-        // one node at once, as from a shared base).
+        // Every UAV moving at this step, by its move, so that the opposite movers of each
+        // are found by binary search: O(M log M) a step even when a hostile plan sends
+        // many UAVs both ways over one segment.
         let mv = |m: usize, p: &Vec<u32>| match (at(m, p, k0), at(m, p, k0 + 1)) {
             (Some(a), Some(b)) if a != b => Some((a, b)),
             _ => None,
         };
-        for (m, p) in plan.paths.iter().enumerate() {
-            let Some((a, _)) = mv(m, p) else { continue };
-            if dep_stamp[a as usize] != k0 as u32 {
-                dep_stamp[a as usize] = k0 as u32;
-                dep_head[a as usize] = usize::MAX;
-            }
-            dep_next[m] = dep_head[a as usize];
-            dep_head[a as usize] = m;
-        }
+        moves.clear();
+        moves.extend(
+            plan.paths
+                .iter()
+                .enumerate()
+                .filter_map(|(m, p)| Some((mv(m, p)?, m))),
+        );
+        moves.sort_unstable();
         for (m, p) in plan.paths.iter().enumerate() {
             let Some((a, b)) = mv(m, p) else { continue };
-            if a > b || dep_stamp[b as usize] != k0 as u32 {
+            if a > b {
                 continue;
             }
-            let mut o = dep_head[b as usize];
-            while o != usize::MAX {
-                if at(o, &plan.paths[o], k0 + 1) == Some(a) {
-                    swaps.push(Swap {
-                        step: k0 + 1,
-                        uavs: [m + 1, o + 1],
-                        nodes: [a, b],
-                    });
-                }
-                o = dep_next[o];
-            }
+            let back = opposite(&moves, (b, a));
+            r.add_swaps(k0 + 1, m, [a, b], back.iter().rev().map(|&(_, o)| o));
         }
     }
     if instance.is_loop() {
-        check_wrap(instance, plan, &mut violations, &mut swaps);
+        check_wrap(instance, plan, &mut r);
     }
     for (i, c) in covered.iter().enumerate() {
         if !c {
             let label = instance.labels.get(i).map(String::as_str).unwrap_or("?");
-            violations.push(Violation {
-                constraint: Constraint::Coverage,
-                step: None,
-                uav: None,
-                detail: format!("task node {i} ({label}) is never visited"),
+            r.add(Constraint::Coverage, None, None, || {
+                format!("task node {i} ({label}) is never visited")
             });
         }
     }
-    Report { violations, swaps }
+    r
 }
 
 /// A loop plan's wrap (`HorizonMode::Loop`): the move from step K to step K + 1, which is
 /// step 1 of the next lap, obeys (6) like any move, and no two UAVs swap on it. (2) at
 /// step K + 1 is (2) at step 1, checked with the lap (no common base in a loop). Reported
 /// at step K + 1.
-fn check_wrap(
-    instance: &Instance,
-    plan: &Plan,
-    violations: &mut Vec<Violation>,
-    swaps: &mut Vec<Swap>,
-) {
+fn check_wrap(instance: &Instance, plan: &Plan, r: &mut Report) {
     let k = instance.horizon;
     let n = instance.node_count();
     let wrap = k + 1;
     if instance.state.is_some() || instance.spans.is_some() {
-        violations.push(Violation {
-            constraint: Constraint::OnePosition,
-            step: None,
-            uav: None,
-            detail: "a loop plan flies every UAV over the whole lap from a cold start; this one \
-                     has a state or UAVs that join or leave"
-                .into(),
+        r.add(Constraint::OnePosition, None, None, || {
+            "a loop plan flies every UAV over the whole lap from a cold start; this one has a \
+             state or UAVs that join or leave"
+                .into()
         });
         return;
     }
@@ -375,23 +396,122 @@ fn check_wrap(
         } else {
             continue;
         };
-        violations.push(Violation {
-            constraint: Constraint::Motion,
-            step: Some(wrap),
-            uav: Some(m + 1),
-            detail,
-        });
+        r.add(Constraint::Motion, Some(wrap), Some(m + 1), || detail);
     }
+    let mut by_end: Vec<((u32, u32), usize)> = ends
+        .iter()
+        .enumerate()
+        .filter_map(|(m, e)| Some(((*e)?, m)))
+        .collect();
+    by_end.sort_unstable();
     for (m, e) in ends.iter().enumerate() {
         let Some((a, b)) = *e else { continue };
-        for (o, f) in ends.iter().enumerate().skip(m + 1) {
-            if a != b && *f == Some((b, a)) {
-                swaps.push(Swap {
-                    step: k,
-                    uavs: [m + 1, o + 1],
-                    nodes: [a, b],
-                });
-            }
+        if a == b {
+            continue;
         }
+        let back = opposite(&by_end, (b, a));
+        let later = back.partition_point(|&(_, o)| o <= m);
+        r.add_swaps(k, m, [a, b], back[later..].iter().map(|&(_, o)| o));
+    }
+}
+
+/// The entries of `moves` (sorted) that fly `wanted`, in UAV order.
+fn opposite(moves: &[((u32, u32), usize)], wanted: (u32, u32)) -> &[((u32, u32), usize)] {
+    let lo = moves.partition_point(|&(e, _)| e < wanted);
+    let hi = moves.partition_point(|&(e, _)| e <= wanted);
+    &moves[lo..hi]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    /// Task nodes n0, n1, ... on a line one segment apart (as many as UAVs, which a
+    /// fleet needs), `uavs` UAVs, half of them starting at n0 and half at n1 (set after
+    /// the scenario checks, which would refuse so many on one base).
+    fn pair(uavs: usize, steps: usize) -> Instance {
+        let starts: Vec<String> = (0..uavs).map(|m| format!("\"n{m}\"")).collect();
+        let mut toml = format!(
+            "name = \"pair\"\n[world]\nsegment_length = 40.0\nspeed = 8.0\n[fleet]\nuavs = {uavs}\n\
+             starts = [{}]\n[horizon]\nsteps = {steps}\n[cost]\nweight = 0.6\n[graph]\nedges = [",
+            starts.join(", ")
+        );
+        for i in 1..uavs {
+            toml.push_str(&format!("{{ a = \"n{}\", b = \"n{i}\" }},", i - 1));
+        }
+        toml.push_str("]\n");
+        for i in 0..uavs {
+            toml.push_str(&format!(
+                "[[nodes]]\nid = \"n{i}\"\nx = {}\ny = 0.0\nperiod = 100.0\n",
+                40 * i
+            ));
+        }
+        let sc = Scenario::from_toml_str(&toml, "pair.toml").expect("pair scenario");
+        let mut inst = sc.problem().expect("pair problem").instance;
+        inst.starts = (0..uavs).map(|m| (m % 2) as u32).collect();
+        inst
+    }
+
+    #[test]
+    fn a_plan_that_always_collides_is_counted_exactly_and_listed_briefly() {
+        // 60 UAVs shuttle: 30 at each end at every step, every pair of ends swapping.
+        let (uavs, k) = (60, 100);
+        let inst = pair(uavs, k);
+        let paths = (0..uavs)
+            .map(|m| (0..k).map(|t| ((m + t) % 2) as u32).collect())
+            .collect();
+        let r = check(&inst, &Plan::new(paths));
+        // Step 1 is the shared base; from step 2 on, 29 of each 30 collide at each end.
+        // The other 58 nodes are never visited.
+        assert_eq!(r.count(Constraint::OneUavPerNode), 58 * (k - 1));
+        assert_eq!(r.count(Constraint::Coverage), 58);
+        assert_eq!(r.total(), 58 * (k - 1) + 58);
+        assert_eq!(r.swap_count(), 30 * 30 * (k - 1));
+        assert!(r.is_truncated() && !r.is_feasible());
+        assert_eq!(listed_in(&r, Constraint::OneUavPerNode), LISTED);
+        assert_eq!(r.violations.len(), LISTED + 58);
+        assert_eq!(r.swaps.len(), LISTED);
+        // The listed ones are the first found, in step order.
+        let steps: Vec<_> = r.violations[..LISTED].iter().map(|v| v.step).collect();
+        assert_eq!(steps[0], Some(2));
+        assert!(steps.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(r.swaps[0].step, 1);
+        assert!(r.swaps.windows(2).all(|w| w[0].step <= w[1].step));
+        // Under the bound, nothing is left out: two UAVs swap at every step.
+        let two = pair(2, k);
+        let paths = (0..2)
+            .map(|m| (0..k).map(|t| ((m + t) % 2) as u32).collect())
+            .collect();
+        let r = check(&two, &Plan::new(paths));
+        assert_eq!((r.swap_count(), r.swaps.len()), (k - 1, k - 1));
+        assert!(!r.is_truncated() && r.is_feasible(), "{:?}", r.violations);
+    }
+
+    #[test]
+    fn each_constraint_is_listed_up_to_the_bound_on_its_own() {
+        // One UAV that stays at node a for the whole horizon: K - 1 stays (6), node b
+        // never visited (3). The (6) list is full; (3) is still listed.
+        let k = 3 * LISTED;
+        let inst = pair(2, k);
+        let r = check(&inst, &Plan::new(vec![vec![0; k], vec![1; k]]));
+        assert_eq!(r.count(Constraint::Motion), 2 * (k - 1));
+        assert_eq!(r.count(Constraint::Coverage), 0);
+        assert_eq!(listed_in(&r, Constraint::Motion), LISTED);
+        // Both at a: UAV 2 also starts off its start (5) and collides at every step (2).
+        let r = check(&inst, &Plan::new(vec![vec![0; k], vec![0; k]]));
+        assert_eq!(r.count(Constraint::Coverage), 1);
+        assert_eq!(r.count(Constraint::Start), 1);
+        assert_eq!(r.count(Constraint::OneUavPerNode), k);
+        assert_eq!(listed_in(&r, Constraint::Coverage), 1);
+        assert_eq!(listed_in(&r, Constraint::Start), 1);
+        assert_eq!(listed_in(&r, Constraint::OneUavPerNode), LISTED);
+        assert_eq!(listed_in(&r, Constraint::Motion), LISTED);
+        assert_eq!(r.total(), 1 + 1 + k + 2 * (k - 1));
+        assert_eq!(r.violations.len(), 2 + 2 * LISTED);
+    }
+
+    fn listed_in(r: &Report, c: Constraint) -> usize {
+        r.violations.iter().filter(|v| v.constraint == c).count()
     }
 }

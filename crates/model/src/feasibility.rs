@@ -35,7 +35,7 @@ impl Feasibility {
             other: report.count(Constraint::OnePosition)
                 + report.count(Constraint::Start)
                 + report.count(Constraint::Motion),
-            swaps: report.swaps.len(),
+            swaps: report.swap_count(),
         }
     }
 

@@ -33,7 +33,7 @@ mod rebuild;
 pub mod scenario;
 mod state;
 
-pub use check::{Constraint, Report, Swap, Violation, check};
+pub use check::{Constraint, LISTED, Report, Swap, Violation, check};
 pub use error::Error;
 pub use eval::{Costs, Evaluation, Evaluator, NodeStats, costs, evaluate};
 pub use feasibility::Feasibility;

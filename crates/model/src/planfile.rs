@@ -134,7 +134,13 @@ pub struct Metrics {
     pub min_entropy: f64,
     /// The model's per-node statistics (`tail`, f_{K,i}, is an addition to the format).
     pub per_node: Vec<NodeStats>,
+    /// The first `check::LISTED` violations of each constraint (all of them, but for a
+    /// plan that breaks its constraints thousands of times).
     pub violations: Vec<Violation>,
+    /// Every violation counted, where `violations` lists only some (an addition to the
+    /// format; absent when the list is whole).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub violations_total: Option<usize>,
     /// Edge swaps (not a constraint of the paper; reported beside them).
     #[serde(default)]
     pub swaps: usize,
@@ -233,6 +239,11 @@ fn finite(x: f64) -> Option<f64> {
 }
 
 impl Metrics {
+    /// Every violation the file counts, listed or not.
+    pub fn violation_count(&self) -> usize {
+        self.violations_total.unwrap_or(self.violations.len())
+    }
+
     /// The metrics of an evaluation and a checker report.
     pub fn new(eval: &Evaluation, report: &Report, forced_moves: usize) -> Self {
         Metrics {
@@ -242,7 +253,8 @@ impl Metrics {
             min_entropy: eval.costs.min_entropy,
             per_node: eval.per_node.clone(),
             violations: report.violations.clone(),
-            swaps: report.swaps.len(),
+            violations_total: (report.total() > report.violations.len()).then(|| report.total()),
+            swaps: report.swap_count(),
             forced_moves,
             idleness: None,
             privacy: None,
@@ -404,6 +416,21 @@ impl PlanFile {
             if !(node.x.is_finite() && node.y.is_finite()) {
                 return Err(bad(&key, "non-finite coordinate".into()));
             }
+            // As in a scenario: farther out, distances (and exported degrees) overflow.
+            let far = crate::scenario::file::MAX_COORDINATE;
+            for (axis, v) in [("x", node.x), ("y", node.y)] {
+                if v.abs() > far {
+                    return Err(bad(
+                        &format!("{key}.{axis}"),
+                        format!(
+                            "coordinate {} m is too far out: distances would overflow; \
+                             coordinates must be within ±{} m",
+                            omaco_graph::number(v),
+                            omaco_graph::number(far)
+                        ),
+                    ));
+                }
+            }
             match node.kind {
                 NodeKind::Virtual if node.period.is_some() => {
                     return Err(bad(
@@ -448,7 +475,13 @@ impl PlanFile {
         let mut pairs = Vec::with_capacity(self.edges.len());
         let mut seen_edges = std::collections::HashMap::with_capacity(self.edges.len());
         for (e, &[a, b]) in self.edges.iter().enumerate() {
-            if a as usize >= n || b as usize >= n || a == b {
+            if a == b && (a as usize) < n {
+                return Err(bad(
+                    &format!("edges[{e}]"),
+                    format!("[{a}, {b}] joins node {a} to itself; an edge joins two nodes"),
+                ));
+            }
+            if a as usize >= n || b as usize >= n {
                 return Err(bad(
                     &format!("edges[{e}]"),
                     format!("[{a}, {b}] is not an edge of {n} nodes"),
@@ -707,9 +740,15 @@ impl PlanFile {
                 self.step_seconds
             ));
         }
-        if claim.violations.len() != fresh.violations.len() {
+        if claim.violation_count() != fresh.violation_count() {
             out.push(format!(
-                "violations: file lists {}, the checker finds {}",
+                "violations: file counts {}, the checker finds {}",
+                claim.violation_count(),
+                fresh.violation_count()
+            ));
+        } else if claim.violations.len() != fresh.violations.len() {
+            out.push(format!(
+                "violations: file lists {}, the checker lists {}",
                 claim.violations.len(),
                 fresh.violations.len()
             ));
@@ -823,6 +862,15 @@ impl PlanFile {
     /// skipping every value without storing it, so that a path far longer than the
     /// horizon is refused before it is allocated.
     pub fn from_json_str(text: &str, path: &str) -> Result<Self, PlanFileError> {
+        // serde would read an array as a struct, field by field (`[1, 2]` as format 1).
+        if text.trim_start().starts_with('[') {
+            return Err(PlanFileError::Json {
+                path: path.to_string(),
+                line: 1,
+                column: 1,
+                message: "a JSON array; a plan file is one JSON object".into(),
+            });
+        }
         // Read the format first so that another version gets its own message.
         if let Ok(shape) = serde_json::from_str::<Shape>(text) {
             if let Some(f) = &shape.format

@@ -64,6 +64,7 @@ fn metrics<'py>(py: Python<'py>, m: &Metrics, instance: &Instance) -> PyResult<B
     d.set_item("entropies", entropies.into_pyarray(py))?;
     d.set_item("feasible", m.violations.is_empty())?;
     d.set_item("violations", violations(py, &m.violations)?)?;
+    d.set_item("violations_total", m.violation_count())?;
     d.set_item("swaps", m.swaps)?;
     d.set_item("forced_moves", m.forced_moves)?;
     let t = PyDict::new(py);
@@ -292,7 +293,7 @@ impl PyPlan {
             self.file.horizon,
             m.j.map(|j| format!("{j:.4}"))
                 .unwrap_or_else(|| "inf".into()),
-            m.violations.len()
+            m.violation_count()
         )
     }
 }

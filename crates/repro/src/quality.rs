@@ -97,7 +97,7 @@ impl Cell {
             j: runs.iter().map(Run::j).collect(),
             j1: runs.iter().map(Run::j1).collect(),
             feasible: runs.iter().map(|r| r.report.is_feasible()).collect(),
-            violations: runs.iter().map(|r| r.report.violations.len()).collect(),
+            violations: runs.iter().map(|r| r.report.total()).collect(),
             unvisited: runs
                 .iter()
                 .map(|r| r.eval.per_node.iter().filter(|s| s.visits == 0).count())

@@ -316,7 +316,7 @@ pub fn reproduce(opts: &Options, log: &mut dyn FnMut(&str)) -> Result<Summary2, 
                 r.privacy.longest_repeat.to_string(),
                 r.privacy.following.events.to_string(),
                 format!("{}", r.intruder()),
-                r.report.violations.len().to_string(),
+                r.report.total().to_string(),
                 format!("{:.3}", r.millis),
                 rel,
             ]);

@@ -400,11 +400,11 @@ fn check_runs(out: &Path, f: &mut Failures) -> BTreeMap<String, PlanFile> {
         let mean = m.per_node.iter().map(|n| f64::from(n.visits)).sum::<f64>()
             / m.per_node.len().max(1) as f64;
         num(visits, "mean_visits", Some(mean));
-        f.ensure(row[viol] == m.violations.len().to_string(), || {
+        f.ensure(row[viol] == m.violation_count().to_string(), || {
             format!(
-                "runs.csv:{line}: violations {} but {rel} lists {}",
+                "runs.csv:{line}: violations {} but {rel} counts {}",
                 row[viol],
-                m.violations.len()
+                m.violation_count()
             )
         });
         // The file alone: its claims hold and its plan is feasible.

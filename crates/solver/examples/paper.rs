@@ -28,8 +28,8 @@ fn main() {
                 out.costs.min_entropy,
                 out.history.best_iteration,
                 out.history.forced_in_plan,
-                report.violations.len(),
-                report.swaps.len(),
+                report.total(),
+                report.swap_count(),
                 dt
             );
         }

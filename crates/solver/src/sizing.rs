@@ -84,7 +84,7 @@ pub fn trial(problem: Problem, planner: &dyn Planner, settings: &Settings) -> Re
         .par_iter()
         .map(|&seed| {
             let out = planner.plan(&problem, seed, &mut Silent)?;
-            let violations = check(instance, &out.plan).violations.len();
+            let violations = check(instance, &out.plan).total();
             Ok((seed, out, violations))
         })
         .collect();
