@@ -1063,30 +1063,30 @@ fn second_hostile_pass_regressions() {
         total > listed && listed <= 5 * 1000,
         "{head}: {listed} listed"
     );
-    // A self-loop or a twice-listed neighbour in a map: refused at its line.
+    // A self-loop, or a neighbour listed twice with two costs, in a map: refused at its
+    // line (the same cost twice is read once: example.graph has one).
     let text = fs::read_to_string(GRID).unwrap();
-    fs::write(
-        d.join("loop.graph"),
-        text.replacen("\n5\nE\n76", "\n0\nE\n76", 1),
-    )
-    .unwrap();
-    bad(
-        d,
-        &["import-graph", "loop.graph", "--out", "l.toml"],
-        &["loop.graph:15: ", "vertex 0 lists itself", "self-loop"],
-        &[],
-    );
-    fs::write(
-        d.join("twice.graph"),
-        text.replacen("\n5\nE\n76", "\n1\nE\n76", 1),
-    )
-    .unwrap();
-    bad(
-        d,
-        &["import-graph", "twice.graph", "--out", "l.toml"],
-        &["twice.graph:15: ", "lists neighbour 1 twice"],
-        &[],
-    );
+    for (name, to, said) in [
+        (
+            "loop.graph",
+            "\n0\nE\n76",
+            "vertex 0 lists itself as a neighbour (a self-loop)",
+        ),
+        (
+            "twice.graph",
+            "\n1\nE\n70",
+            "lists neighbour 1 twice, with costs 76 and 70",
+        ),
+    ] {
+        fs::write(d.join(name), text.replacen("\n5\nE\n76", to, 1)).unwrap();
+        let at = format!("{name}:15: ");
+        bad(
+            d,
+            &["import-graph", name, "--out", "l.toml"],
+            &[&at, said],
+            &[],
+        );
+    }
     // A byte-order mark before a map is read past, as before a scenario.
     fs::write(d.join("bom.graph"), format!("\u{feff}{text}")).unwrap();
     assert_eq!(

@@ -83,7 +83,8 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
         if k > 64 {
             return Err(fail(format!("vertex {id} has {k} neighbours")));
         }
-        let mut mine = std::collections::HashSet::new();
+        // Neighbours of this vertex so far, with their costs.
+        let mut mine: Vec<(usize, f64)> = Vec::with_capacity(k);
         for _ in 0..k {
             let to = int(next("neighbour id")?, "neighbour id")?;
             let to_line = line.get();
@@ -95,20 +96,12 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
                 )));
             }
             // A self-loop would be a move that stays, which no patrol can fly ((6) in
-            // `model.md`); a neighbour listed twice from one end gives two costs for one
-            // edge. Neither occurs in the format's own maps: both are refused as typos
-            // rather than guessed at.
+            // `model.md`), and no map of the format has one: refused as a typo.
             if to == id {
                 line.set(to_line);
                 return Err(fail(format!(
                     "vertex {id} lists itself as a neighbour (a self-loop); an edge joins two \
                      vertices"
-                )));
-            }
-            if !mine.insert(to) {
-                line.set(to_line);
-                return Err(fail(format!(
-                    "vertex {id} lists neighbour {to} twice; list each neighbour once"
                 )));
             }
             if !(cost.is_finite() && cost > 0.0) {
@@ -118,6 +111,21 @@ pub fn parse(text: &str, name: &str, scale: f64) -> Result<Topology, Error> {
                     crate::number(cost)
                 )));
             }
+            // The format's own example.graph lists one neighbour twice from one end with
+            // the same cost (vertex 8, directions W and E): the same edge said twice, read
+            // once. Two costs for one edge from one end cannot both hold: refused.
+            if let Some(&(_, first)) = mine.iter().find(|(t, _)| *t == to) {
+                if first == cost {
+                    continue;
+                }
+                line.set(to_line);
+                return Err(fail(format!(
+                    "vertex {id} lists neighbour {to} twice, with costs {} and {}; give one",
+                    crate::number(first),
+                    crate::number(cost)
+                )));
+            }
+            mine.push((to, cost));
             let key = (id.min(to), id.max(to));
             let entry = costs.entry(key).or_insert((0.0, 0, ()));
             entry.0 += cost;
@@ -163,16 +171,25 @@ mod tests {
     }
 
     #[test]
-    fn self_loops_and_twice_listed_neighbours_are_refused_at_their_line() {
+    fn self_loops_and_neighbours_listed_twice_with_two_costs_are_refused_at_their_line() {
         // Vertex 1's second neighbour (line 23 of TINY) made 1 itself, then 0 again.
         let looped = TINY.replacen("2\nS\n20", "1\nS\n20", 1);
         let e = parse(&looped, "tiny", 1.0).unwrap_err().to_string();
         assert!(e.starts_with("tiny:23: "), "{e}");
         assert!(e.contains("vertex 1 lists itself"), "{e}");
+        // Twice with another cost: refused; with the same cost: read once.
         let twice = TINY.replacen("2\nS\n20", "0\nS\n20", 1);
         let e = parse(&twice, "tiny", 1.0).unwrap_err().to_string();
         assert!(e.starts_with("tiny:23: "), "{e}");
-        assert!(e.contains("lists neighbour 0 twice"), "{e}");
+        assert!(
+            e.contains("lists neighbour 0 twice, with costs 10 and 20"),
+            "{e}"
+        );
+        let same = TINY.replacen("2\nS\n20", "0\nS\n10", 1);
+        let t = parse(&same, "tiny", 1.0).unwrap();
+        assert_eq!(t.edges().len(), 2);
+        assert_eq!(t.edges()[0].length, 5.0);
+        assert_eq!(t.edges()[1].length, 15.0); // from vertex 2's side only
         // A bad number is located too.
         let e = parse(&TINY.replacen("\n10\n\n1", "\nten\n\n1", 1), "tiny", 1.0)
             .unwrap_err()
