@@ -96,16 +96,7 @@ fn with_node(s: &Scenario) -> Result<Scenario> {
     let topology = if s.complete {
         Topology::complete(all)?
     } else {
-        let mut edges: Vec<EdgeInput> = s
-            .topology
-            .edges()
-            .iter()
-            .map(|e| EdgeInput {
-                a: e.a,
-                b: e.b,
-                length: Some(e.length),
-            })
-            .collect();
+        let mut edges: Vec<EdgeInput> = s.topology.edges().iter().map(EdgeInput::from).collect();
         let mut near: Vec<usize> = (0..nodes.len()).collect();
         let d = |i: usize| (nodes[i].x - cx).hypot(nodes[i].y - cy);
         near.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
@@ -144,7 +135,7 @@ fn without_last(s: &Scenario) -> Option<(usize, Scenario)> {
             .map(|e| EdgeInput {
                 a: shift(e.a),
                 b: shift(e.b),
-                length: Some(e.length),
+                ..e.into()
             })
             .collect();
         Topology::new(nodes, &edges).ok()?

@@ -32,6 +32,17 @@ pub struct EdgeInput {
     pub length: Option<f64>,
 }
 
+/// An edge of a topology given again, with its length, to build another topology.
+impl From<&Edge> for EdgeInput {
+    fn from(e: &Edge) -> Self {
+        EdgeInput {
+            a: e.a,
+            b: e.b,
+            length: Some(e.length),
+        }
+    }
+}
+
 /// A validated, connected task graph. Knows nothing of UAVs or time.
 #[derive(Debug, Clone)]
 pub struct Topology {

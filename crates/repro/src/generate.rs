@@ -103,10 +103,10 @@ pub fn relaid(base: &Scenario, seed: u64) -> Result<Scenario, GenerateError> {
         .topology
         .edges()
         .iter()
+        // New positions, so lengths from them.
         .map(|e| EdgeInput {
-            a: e.a,
-            b: e.b,
             length: None,
+            ..e.into()
         })
         .collect();
     for _attempt in 0..100 {

@@ -1049,10 +1049,9 @@ mod tests {
         assert!(seen.iter().all(|&s| s), "walk misses a node");
     }
 
-    #[test]
-    fn a_tree_walk_turns_back_only_at_leaves() {
-        // A star with a tail: 0 - 1, 0 - 2, 0 - 3 - 4.
-        let p = problem(
+    /// A star with a tail: 0 - 1, 0 - 2, 0 - 3 - 4.
+    fn star_with_tail(starts: Vec<usize>) -> Problem {
+        problem(
             &[(0, 1), (0, 2), (0, 3), (3, 4)],
             &[
                 (0.0, 0.0),
@@ -1061,8 +1060,13 @@ mod tests {
                 (-200.0, 0.0),
                 (-400.0, 0.0),
             ],
-            vec![0],
-        );
+            starts,
+        )
+    }
+
+    #[test]
+    fn a_tree_walk_turns_back_only_at_leaves() {
+        let p = star_with_tail(vec![0]);
         let t = Tour::new(&p);
         assert_closed_and_taboo_free(&t);
     }
@@ -1197,17 +1201,7 @@ mod tests {
     fn ways_stop_early_with_the_answer_of_the_whole_lookahead() {
         // A ring (no phase is reachable at every step: the search runs to its horizon), a
         // tree with dead ends and a denser site.
-        let tree = problem(
-            &[(0, 1), (0, 2), (0, 3), (3, 4)],
-            &[
-                (0.0, 0.0),
-                (200.0, 0.0),
-                (0.0, 200.0),
-                (-200.0, 0.0),
-                (-400.0, 0.0),
-            ],
-            vec![0, 4],
-        );
+        let tree = star_with_tail(vec![0, 4]);
         let xy: Vec<(f64, f64)> = (0..9)
             .map(|i| {
                 (

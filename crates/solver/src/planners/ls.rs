@@ -421,7 +421,7 @@ const MAX_DETOUR: u32 = 3;
 /// The share of the effort spent on the seed colony run. Its plan is rarely the best start
 /// and its pheromone is read by a few candidates only; re-routes of the incumbent did more
 /// with the same constructions (30 % and a fifth of fresh rounds before: over 10 seeds of
-/// the 18 quality sites, median J lower on 10, equal on 4, higher by under 3 % on 4).
+/// the 18 quality sites, median J lower on 10, equal on 4, higher by 0.2 % to 3.2 % on 4).
 const COLONY_SHARE: f64 = 0.05;
 
 /// The same share in a loop plan. There the colony run is the seed that meets the periods
@@ -1154,13 +1154,24 @@ mod tests {
     use super::*;
     use crate::planners::with_rollouts;
 
-    #[test]
-    fn overdue_gaps_are_where_j1_comes_from() {
+    fn paper_complete_10() -> Problem {
         let text = include_str!("../../../../configs/scenarios/paper-complete-10.toml");
-        let p = omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml")
+        omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml")
             .unwrap()
             .problem()
-            .unwrap();
+            .unwrap()
+    }
+
+    fn plan_of(p: &Problem, name: &str, seed: u64) -> Outcome {
+        with_rollouts(name, 1)
+            .unwrap()
+            .plan(p, seed, &mut Silent)
+            .unwrap()
+    }
+
+    #[test]
+    fn overdue_gaps_are_where_j1_comes_from() {
+        let p = paper_complete_10();
         let inst = &p.instance;
         let k = inst.horizon;
         let (mut last, mut gaps) = (Vec::new(), Vec::new());
@@ -1171,10 +1182,7 @@ mod tests {
             ("cyclic", 1),
             ("greedy-overdue", 1),
         ] {
-            let out = with_rollouts(name, 1)
-                .unwrap()
-                .plan(&p, seed, &mut Silent)
-                .unwrap();
+            let out = plan_of(&p, name, seed);
             overdue_gaps(&p, &out.plan.paths.concat(), &mut last, &mut gaps);
             // Independently: each node's visit steps (the start k = 1 counting for all).
             let mut expected = Vec::new();
@@ -1223,10 +1231,7 @@ mod tests {
         let (mut last, mut gaps) = (Vec::new(), Vec::new());
         let mut seen_wrap = false;
         for (name, seed) in [("random", 1), ("random", 2), ("greedy-overdue", 1)] {
-            let out = with_rollouts(name, 1)
-                .unwrap()
-                .plan(&p, seed, &mut Silent)
-                .unwrap();
+            let out = plan_of(&p, name, seed);
             overdue_gaps(&p, &out.plan.paths.concat(), &mut last, &mut gaps);
             // Independently: each node's visit steps as a cycle of K steps.
             let mut j1: f64 = 0.0;
@@ -1271,6 +1276,43 @@ mod tests {
         assert!(seen_wrap, "some plan should miss a period across the wrap");
     }
 
+    #[test]
+    fn weakest_visits_aim_at_every_node_at_the_minimum_and_its_tail() {
+        let p = paper_complete_10();
+        let k = p.instance.horizon;
+        let paths = plan_of(&p, "greedy-overdue", 1).plan.paths.concat();
+        // Nodes 2 and 5 tie at the minimum; node 7 is only just above it.
+        let mut entropies = vec![2.3; p.instance.task_count];
+        (entropies[2], entropies[5], entropies[7]) = (1.5, 1.5, 1.5 + 1e-6);
+        let mut out = Vec::new();
+        weakest_visits(&p, &paths, &entropies, &mut out);
+        for i in [2u32, 5] {
+            let window = (p.instance.periods[i as usize] / p.instance.step_seconds).ceil() as u32;
+            // Independently: every visit after step 1, by the UAV that made it.
+            let mut expected = Vec::new();
+            let mut last = 0;
+            for (m, path) in paths.chunks(k).enumerate() {
+                for (t, _) in path.iter().enumerate().skip(1).filter(|&(_, &v)| v == i) {
+                    expected.push((t as u32 - window.min(t as u32), t as u32, m as u32, i));
+                    last = last.max(t as u32);
+                }
+            }
+            assert!(!expected.is_empty(), "node {i} is visited");
+            // The open interval after the last visit, for any UAV.
+            if (last as usize) + 1 < k {
+                expected.push((last, k as u32, NONE, i));
+            }
+            let mut got: Vec<Focus> = out.iter().copied().filter(|f| f.3 == i).collect();
+            got.sort_unstable();
+            expected.sort_unstable();
+            assert_eq!(got, expected, "node {i}");
+        }
+        assert!(
+            out.iter().all(|f| f.3 == 2 || f.3 == 5),
+            "only the nodes at the minimum"
+        );
+    }
+
     /// The task nodes of `path` from step `from` on, in order.
     fn route_after(p: &Problem, path: &[u32], from: usize) -> Vec<u32> {
         path[from..]
@@ -1298,18 +1340,10 @@ mod tests {
 
     #[test]
     fn a_rejoin_reroute_leaves_the_route_and_comes_back_to_it() {
-        let text = include_str!("../../../../configs/scenarios/paper-complete-10.toml");
-        let p = omaco_model::Scenario::from_toml_str(text, "paper-complete-10.toml")
-            .unwrap()
-            .problem()
-            .unwrap();
+        let p = paper_complete_10();
         let k = p.instance.horizon;
         let targets = Targets::new(&p.graph, BALL);
-        let old = with_rollouts("greedy-overdue", 1)
-            .unwrap()
-            .plan(&p, 1, &mut Silent)
-            .unwrap()
-            .plan;
+        let old = plan_of(&p, "greedy-overdue", 1).plan;
         let log = log_of_plan(&p, &old).unwrap();
         let flat = old.paths.concat();
         let mut routes = Routes::default();
