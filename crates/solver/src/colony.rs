@@ -271,6 +271,34 @@ impl Policy for ColonyPolicy<'_> {
             out.copy_from_slice(w);
         }
     }
+
+    fn score_some(
+        &mut self,
+        d: &Decision<'_>,
+        base: usize,
+        arcs: &[Arc],
+        locals: &[u32],
+        out: &mut [f64],
+    ) -> bool {
+        let layer = if self.per_uav { d.uav } else { 0 };
+        let start = layer * self.arcs + base;
+        let w = &self.weights[start..start + arcs.len()];
+        if self.greedy {
+            let (last, now) = d.last_and_now();
+            let c = d.step_seconds();
+            let r = &self.r_offset[base..base + arcs.len()];
+            for (o, &l) in out.iter_mut().zip(locals) {
+                let l = l as usize;
+                // The expression of `score_all`, term for term: the same bits.
+                *o = w[l] * ((now - last[arcs[l].to as usize]) * c + r[l]);
+            }
+        } else {
+            for (o, &l) in out.iter_mut().zip(locals) {
+                *o = w[l as usize];
+            }
+        }
+        true
+    }
 }
 
 /// One ant's reusable slot: its builder and its last result.

@@ -42,6 +42,9 @@ const PENDING: u8 = 16;
 /// Never taken while another candidate keeps home reachable.
 const AWAY: u8 = 32;
 
+/// Candidate flag: its traffic is still to be counted (`Builder::check_listed`).
+const UNCHECKED: u8 = 64;
+
 /// How a policy's scores turn into a choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Selection {
@@ -124,6 +127,22 @@ pub trait Policy {
         for (l, (a, o)) in arcs.iter().zip(out.iter_mut()).enumerate() {
             *o = self.score(d, base + l, a);
         }
+    }
+
+    /// Scores of the arcs at positions `locals` (increasing) of `arcs` into `out`, one per
+    /// local, with the very values [`Policy::score_all`] gives them; returns false when the
+    /// policy cannot score a subset (the default), and the builder then scores every arc. A
+    /// policy whose scores have no side effect may say yes: the builder scores only the
+    /// candidates it may take, and all of them only when it must rank every one.
+    fn score_some(
+        &mut self,
+        _d: &Decision<'_>,
+        _base: usize,
+        _arcs: &[Arc],
+        _locals: &[u32],
+        _out: &mut [f64],
+    ) -> bool {
+        false
     }
 
     /// Told of every move taken, so that stateful policies (tours) can follow.
@@ -631,69 +650,78 @@ impl Builder {
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
         let previous = (self.prev[m] != NONE).then_some(self.prev[m]);
-        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
         let len = arcs.len();
-        let scores = &mut self.scores[..len];
-        policy.score_all(&d, base, arcs, scores);
         // The usual case: candidates that are neither taboo nor locked nor a trap nor in
-        // conflict, with their total score for the roulette. Three passes, so that the
-        // first and the last have no data-dependent branch (which candidate is locked or
-        // meets someone is a coin toss the predictor loses) and no call that spills them.
+        // conflict, and their total score for the roulette. One pass with no
+        // data-dependent branch (which candidate is locked or meets someone is a coin toss
+        // the predictor loses) flags every candidate and packs the free ones into
+        // `free_local` in arc order (always written, kept by advancing `count`). A
+        // candidate someone flies to, reserves or flies the edge of, or that enters a
+        // corridor (NONE is all ones, so the AND of the three heads is NONE only if all
+        // are), is listed in `check` and held back as UNCHECKED; only when there are such
+        // (rarely) is its traffic counted and the free ones packed again. A locked one is
+        // not free whatever its conflicts: counted only if a fallback or a replay needs
+        // them (`settle`).
         let flags = &mut self.flags[..len];
-        let conflicts_of = &mut self.conflicts[..len];
+        let free_local = &mut self.free_local[..len];
+        let check = &mut self.check[..len];
         // Slices, not the Vecs: their pointers stay in registers across the byte stores.
         let (node_head, edge_head, res_head) =
             (&self.node_head[..], &self.edge_head[..], &self.res_head[..]);
         let special = &self.corridors.special[base..base + len];
         let prev = if policy.taboo() { self.prev[m] } else { NONE };
-        // 1. Taboo and lock; the candidates to check (someone flies to or reserves the
-        // target or is on the edge, or the arc enters a corridor: NONE is all ones, so the
-        // AND of the three heads is NONE only if all are) listed in `check`. A locked one
-        // is not free whatever its conflicts: counted only if a fallback or a replay needs
-        // them (`settle`).
-        let check = &mut self.check[..len];
         let mut checks = 0;
-        for (l, (a, (fl, (cf, &special)))) in arcs
-            .iter()
-            .zip(flags.iter_mut().zip(conflicts_of.iter_mut().zip(special)))
-            .enumerate()
-        {
+        let mut count = 0usize;
+        for l in 0..len {
+            let a = &arcs[l];
             let on = node_head[a.to as usize];
             let locked = exclusion & (on != NONE);
             let busy =
-                (on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE) | special;
-            *fl = (prev == a.to) as u8 | (locked as u8) << 1 | ((locked as u8) * PENDING);
-            *cf = 0;
+                (on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE) | special[l];
+            let listed = busy & !locked;
+            let fl =
+                (prev == a.to) as u8 | (locked as u8) * (2 | PENDING) | (listed as u8) * UNCHECKED;
+            flags[l] = fl;
             check[checks] = l as u32;
-            checks += (busy & !locked) as usize;
+            checks += listed as usize;
+            free_local[count] = l as u32;
+            count += (fl == 0) as usize;
         }
-        // 2. The traffic of the few listed.
         if checks > 0 {
-            let traffic = traffic!(self);
-            for &l in &self.check[..checks] {
-                let l = l as usize;
-                let (c, trap) = traffic.conflicts(&arcs[l], base + l, i, k0, m);
-                self.conflicts[l] = c;
-                self.flags[l] |= (trap as u8) << 2 | ((c > 0) as u8) << 3;
+            self.check_listed(arcs, base, i, k0, m, checks);
+            count = self.pack_free(len);
+        }
+        // The scores: of the free candidates alone where the policy can (the others are
+        // scored only if the rare path below ranks them), else of all, packed as the free
+        // ones are; negative scores count as 0.
+        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
+        let free_score = &mut self.free_score[..count];
+        let some = policy.score_some(&d, base, arcs, &self.free_local[..count], free_score);
+        // Whether `scores` holds every candidate's score, non-negative.
+        let mut every = false;
+        if !some {
+            let scores = &mut self.scores[..len];
+            policy.score_all(&d, base, arcs, scores);
+            for (s, &l) in free_score.iter_mut().zip(&self.free_local[..count]) {
+                *s = scores[l as usize];
             }
         }
-        // 3. The free candidates packed into `free_*` in arc order (always written, kept
-        // by advancing `count`), then their total in that order: the bits of the sum over
-        // the free ones alone, without a branch per candidate on which is free.
-        let mut count = 0u32;
-        let (free_local, free_score) = (&mut self.free_local[..len], &mut self.free_score[..len]);
-        for (l, (sc, &f)) in scores.iter_mut().zip(&self.flags[..len]).enumerate() {
-            let s = sc.max(0.0);
-            *sc = s;
-            let c = count as usize;
-            free_local[c] = l as u32;
-            free_score[c] = s;
-            count += (f == 0) as u32;
+        let mut total = 0.0;
+        for s in free_score.iter_mut() {
+            *s = s.max(0.0);
+            total += *s;
         }
-        let mut total = free_score[..count as usize].iter().fold(0.0, |t, &s| t + s);
+        if !some {
+            for s in &mut self.scores[..len] {
+                *s = s.max(0.0);
+            }
+            every = true;
+        }
+        let mut count = count as u32;
         if let Some(home) = &self.home
             && home.binds(k0)
         {
+            score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
             (total, count) = self.keep_home(m, k0, arcs);
         }
         let selection = policy.selection();
@@ -707,10 +735,7 @@ impl Builder {
             self.cursor[m] = c + 1;
             let ok = self.replay.get(c).is_some_and(|l| {
                 let local = l.local as usize;
-                l.step == k0
-                    && local < len
-                    && (k0 < self.until
-                        || (self.flags[local] & !1 == 0 && self.conflicts[local] == 0))
+                l.step == k0 && local < len && (k0 < self.until || self.flags[local] & !1 == 0)
             });
             if ok {
                 let pick = self.replay[c].local as usize;
@@ -746,6 +771,8 @@ impl Builder {
         });
         // The rare cases work on full candidates.
         if fast.is_none() {
+            let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
+            score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
             self.settle_all(problem, i, k0, m);
             self.candidates.clear();
             // A loop's moves that lose the way home are no candidates while one keeps it.
@@ -758,7 +785,8 @@ impl Builder {
                 self.candidates.push(Candidate {
                     local: l as u32,
                     score: self.scores[l],
-                    conflicts: self.conflicts[l],
+                    // Counted only where the flag says some (`check_listed`, `settle`).
+                    conflicts: if fl & 8 != 0 { self.conflicts[l] } else { 0 },
                     locked: fl & 2 != 0,
                     trap: fl & 4 != 0,
                     free: fl == 0,
@@ -806,6 +834,40 @@ impl Builder {
         }
     }
 
+    /// Counts the traffic of the first `checks` candidates listed in `check` (someone flies
+    /// to, reserves or flies the edge of their target, or they enter a corridor), which
+    /// clears their UNCHECKED flag.
+    #[inline(never)]
+    fn check_listed(
+        &mut self,
+        arcs: &[Arc],
+        base: usize,
+        i: u32,
+        k0: u32,
+        m: usize,
+        checks: usize,
+    ) {
+        let traffic = traffic!(self);
+        for &l in &self.check[..checks] {
+            let l = l as usize;
+            let (c, trap) = traffic.conflicts(&arcs[l], base + l, i, k0, m);
+            self.conflicts[l] = c;
+            self.flags[l] = (self.flags[l] & !UNCHECKED) | (trap as u8) << 2 | ((c > 0) as u8) << 3;
+        }
+    }
+
+    /// Packs the free candidates of the current decision into `free_local` again, in arc
+    /// order; returns their count.
+    fn pack_free(&mut self, len: usize) -> usize {
+        let mut count = 0;
+        let free_local = &mut self.free_local[..len];
+        for (l, &f) in self.flags[..len].iter().enumerate() {
+            free_local[count] = l as u32;
+            count += (f == 0) as usize;
+        }
+        count
+    }
+
     /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
     /// drops from its own flags, logs it, and commits the flight.
     fn commit<P: Policy + ?Sized>(
@@ -826,7 +888,7 @@ impl Builder {
         self.stats.taboo_released += (fl & 1 != 0) as usize;
         self.stats.lock_released += (fl & 2 != 0) as usize;
         let trap = fl & 4 != 0;
-        let forced = self.conflicts[pick] > 0;
+        let forced = fl & 8 != 0;
         self.stats.lookahead_released += trap as usize;
         self.stats.forced += forced as usize;
         if (trap || forced) && self.first_unsafe.is_none() {
@@ -901,6 +963,25 @@ impl Builder {
             );
             self.first[m] = a.to;
         }
+    }
+}
+
+/// Every candidate's score into `scores`, non-negative, unless `every` says they are there
+/// already: for the rare paths that rank all candidates, not only the free ones.
+fn score_every<P: Policy + ?Sized>(
+    policy: &mut P,
+    d: &Decision<'_>,
+    base: usize,
+    arcs: &[Arc],
+    scores: &mut [f64],
+    every: &mut bool,
+) {
+    if !*every {
+        policy.score_all(d, base, arcs, scores);
+        for s in scores.iter_mut() {
+            *s = s.max(0.0);
+        }
+        *every = true;
     }
 }
 
