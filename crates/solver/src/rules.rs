@@ -303,8 +303,6 @@ pub struct Builder {
     /// The free candidates of the current decision, packed in arc order, and their scores.
     free_local: Vec<u32>,
     free_score: Vec<f64>,
-    /// The candidates of the current decision whose traffic must be checked.
-    check: Vec<u32>,
     candidates: Vec<Candidate>,
     /// (uav, edge) of every move, in order: what deposits read.
     moves: Vec<(u32, u32)>,
@@ -380,7 +378,6 @@ impl Builder {
             conflicts: vec![0; max_degree],
             free_local: vec![0; max_degree],
             free_score: vec![0.0; max_degree],
-            check: vec![0; max_degree],
             candidates: Vec::with_capacity(max_degree),
             moves: Vec::with_capacity(k * m / 2 + 16),
             flown: vec![0.0; m],
@@ -664,31 +661,32 @@ impl Builder {
         // them (`settle`).
         let flags = &mut self.flags[..len];
         let free_local = &mut self.free_local[..len];
-        let check = &mut self.check[..len];
-        // Slices, not the Vecs: their pointers stay in registers across the byte stores.
-        let (node_head, edge_head, res_head) =
-            (&self.node_head[..], &self.edge_head[..], &self.res_head[..]);
+        // Slices, not the Vecs: their pointers stay in registers across the byte stores;
+        // the two per node of one length, so that one bounds check covers both.
+        let n = self.node_head.len();
+        let (node_head, res_head) = (&self.node_head[..n], &self.res_head[..n]);
+        let edge_head = &self.edge_head[..];
         let special = &self.corridors.special[base..base + len];
         let prev = if policy.taboo() { self.prev[m] } else { NONE };
-        let mut checks = 0;
+        // The lock's flags where exclusion holds, none where it does not.
+        let lock_bits = if exclusion { 2 | PENDING } else { 0 };
+        let mut listed_any = false;
         let mut count = 0usize;
         for l in 0..len {
             let a = &arcs[l];
-            let on = node_head[a.to as usize];
-            let locked = exclusion & (on != NONE);
-            let busy =
-                (on & res_head[a.to as usize] & edge_head[a.edge as usize] != NONE) | special[l];
-            let listed = busy & !locked;
-            let fl =
-                (prev == a.to) as u8 | (locked as u8) * (2 | PENDING) | (listed as u8) * UNCHECKED;
+            let to = a.to as usize;
+            let on = node_head[to];
+            let locked = (on != NONE) as u8 * lock_bits;
+            let busy = (on & res_head[to] & edge_head[a.edge as usize] != NONE) | special[l];
+            let listed = busy & (locked == 0);
+            listed_any |= listed;
+            let fl = (prev == a.to) as u8 | locked | (listed as u8) * UNCHECKED;
             flags[l] = fl;
-            check[checks] = l as u32;
-            checks += listed as usize;
             free_local[count] = l as u32;
             count += (fl == 0) as usize;
         }
-        if checks > 0 {
-            self.check_listed(arcs, base, i, k0, m, checks);
+        if listed_any {
+            self.check_listed(arcs, base, i, k0, m);
             count = self.pack_free(len);
         }
         // The scores: of the free candidates alone where the policy can (the others are
@@ -834,23 +832,16 @@ impl Builder {
         }
     }
 
-    /// Counts the traffic of the first `checks` candidates listed in `check` (someone flies
-    /// to, reserves or flies the edge of their target, or they enter a corridor), which
-    /// clears their UNCHECKED flag.
+    /// Counts the traffic of the candidates flagged UNCHECKED (someone flies to, reserves
+    /// or flies the edge of their target, or they enter a corridor), and clears the flag.
     #[inline(never)]
-    fn check_listed(
-        &mut self,
-        arcs: &[Arc],
-        base: usize,
-        i: u32,
-        k0: u32,
-        m: usize,
-        checks: usize,
-    ) {
+    fn check_listed(&mut self, arcs: &[Arc], base: usize, i: u32, k0: u32, m: usize) {
         let traffic = traffic!(self);
-        for &l in &self.check[..checks] {
-            let l = l as usize;
-            let (c, trap) = traffic.conflicts(&arcs[l], base + l, i, k0, m);
+        for (l, a) in arcs.iter().enumerate() {
+            if self.flags[l] & UNCHECKED == 0 {
+                continue;
+            }
+            let (c, trap) = traffic.conflicts(a, base + l, i, k0, m);
             self.conflicts[l] = c;
             self.flags[l] = (self.flags[l] & !UNCHECKED) | (trap as u8) << 2 | ((c > 0) as u8) << 3;
         }
@@ -902,34 +893,63 @@ impl Builder {
         let a = &arcs[pick];
         policy.chosen(&d, base + pick, a);
         self.stats.decisions += 1;
-        // Commit: the flight, the lists other UAVs check, and the positions.
-        let e = graph.edge(a.edge);
-        self.prev[m] = i;
-        self.from[m] = i;
-        self.target[m] = a.to;
-        self.edge[m] = a.edge;
-        self.depart[m] = k0;
-        self.arrive[m] = k0 + a.segments;
-        self.edge_next[m] = self.edge_head[a.edge as usize];
-        self.edge_head[a.edge as usize] = m as u32;
-        self.node_next[m] = self.node_head[a.to as usize];
-        self.node_head[a.to as usize] = m as u32;
+        // Commit: the flight, the lists other UAVs check, and the positions. The fields
+        // are borrowed apart, so that a store into one is known not to move another's
+        // buffer (no reload of their pointers between the stores).
+        let Builder {
+            prev,
+            from,
+            target,
+            edge,
+            depart,
+            arrive,
+            edge_head,
+            edge_next,
+            node_head,
+            node_next,
+            res_node,
+            res_step,
+            res_head,
+            res_next,
+            moves,
+            flown,
+            corridors,
+            ..
+        } = self;
+        prev[m] = i;
+        from[m] = i;
+        target[m] = a.to;
+        edge[m] = a.edge;
+        depart[m] = k0;
+        arrive[m] = k0 + a.segments;
+        edge_next[m] = edge_head[a.edge as usize];
+        edge_head[a.edge as usize] = m as u32;
+        node_next[m] = node_head[a.to as usize];
+        node_head[a.to as usize] = m as u32;
         // The return to a corridor's mouth: released when made, reserved when entering.
-        if self.res_node[m] != NONE && self.res_node[m] == a.to {
-            unlink(&mut self.res_head, &mut self.res_next, a.to, m);
-            self.res_node[m] = NONE;
+        if res_node[m] != NONE && res_node[m] == a.to {
+            unlink(res_head, res_next, a.to, m);
+            res_node[m] = NONE;
         }
-        let trip = self.corridors.round_trip[base + pick];
+        let trip = corridors.round_trip[base + pick];
         if trip > 0 && ((k0 + trip) as usize) < self.horizon {
-            self.res_node[m] = i;
-            self.res_step[m] = k0 + trip;
-            self.res_next[m] = self.res_head[i as usize];
-            self.res_head[i as usize] = m as u32;
+            res_node[m] = i;
+            res_step[m] = k0 + trip;
+            res_next[m] = res_head[i as usize];
+            res_head[i as usize] = m as u32;
         }
-        self.moves.push((m as u32, a.edge));
-        self.flown[m] += a.length;
+        moves.push((m as u32, a.edge));
+        flown[m] += a.length;
         if !self.defer_paths {
-            fly(&mut self.paths, self.horizon, m, k0, i, a, e);
+            fly(
+                &mut self.paths,
+                self.horizon,
+                m,
+                k0,
+                i,
+                a,
+                graph.edge(a.edge),
+            );
         }
     }
 
