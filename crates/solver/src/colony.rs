@@ -272,6 +272,7 @@ impl Policy for ColonyPolicy<'_> {
         }
     }
 
+    #[inline]
     fn score_some(
         &mut self,
         d: &Decision<'_>,

@@ -814,6 +814,7 @@ impl Builder {
 
     /// Counts the conflicts of candidate `l` if they were left pending (a locked one), so
     /// that its flags are those of the full check.
+    #[cold]
     fn settle(&mut self, problem: &Problem, i: u32, k0: u32, m: usize, l: usize) {
         if self.flags[l] & PENDING == 0 {
             return;
@@ -870,7 +871,9 @@ impl Builder {
         (i, previous): (u32, Option<u32>),
         pick: usize,
     ) {
-        self.settle(problem, i, k0, m, pick);
+        if self.flags[pick] & PENDING != 0 {
+            self.settle(problem, i, k0, m, pick);
+        }
         let graph = &problem.graph;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
