@@ -8,7 +8,7 @@ use omaco_model::{Costs, Pheromone, Plan, Problem, SolverTable};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
-use crate::rules::{BuildStats, Builder, Decision, Policy};
+use crate::rules::{BuildStats, Builder, Decision, Moves, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
 
 /// The heuristic η of the transition rule.
@@ -422,9 +422,16 @@ impl<'p> ColonyRun<'p> {
         let eta_max = eta.iter().copied().fold(0.0, f64::max);
         let eta_beta = eta.iter().map(|e| (e / eta_max).powf(p.beta)).collect();
         // Only the best ant's paths are ever read: the others are never written.
+        // The deposit reads each ant's edges (once each for a shared matrix, per UAV for
+        // per-UAV ones).
+        let record = match layers {
+            1 => Moves::Edges,
+            _ => Moves::All,
+        };
         let deferred = || {
             let mut builder = Builder::new(problem);
             builder.defer_paths();
+            builder.record_moves(problem, record);
             builder
         };
         let slots = (0..p.ants)

@@ -247,17 +247,56 @@ macro_rules! traffic {
             edge_head: &$b.edge_head,
             edge_next: &$b.edge_next,
             arrive: &$b.arrive,
-            from: &$b.from,
-            depart: &$b.depart,
-            target: &$b.target,
-            edge: &$b.edge,
+            fleet: &$b.fleet,
             res_head: &$b.res_head,
             res_next: &$b.res_next,
-            res_step: &$b.res_step,
             corridors: &$b.corridors,
             horizon: $b.reach,
         }
     };
+}
+
+/// What a builder records of the moves of a construction ([`Builder::moves`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Moves {
+    /// Nothing: no reader (every planner but the colony).
+    Nothing,
+    /// Each edge used, once, in the order of first use.
+    Edges,
+    /// (uav, edge) of every move, in order.
+    All,
+}
+
+/// One UAV's flight in a construction.
+#[derive(Debug, Clone, Copy)]
+struct Flight {
+    /// The task node it stands on or flies to.
+    target: u32,
+    /// The task node it came from (NONE: none yet).
+    prev: u32,
+    /// The edge it flies (NONE: none).
+    edge: u32,
+    /// The task node its flight left, and the step it left (wraps below 0 for a flight
+    /// begun before step 1).
+    from: u32,
+    depart: u32,
+    /// Inside a corridor: the mouth it will be back at (NONE: none), and the step.
+    res_node: u32,
+    res_step: u32,
+}
+
+impl Default for Flight {
+    fn default() -> Self {
+        Flight {
+            target: 0,
+            prev: NONE,
+            edge: NONE,
+            from: 0,
+            depart: 0,
+            res_node: NONE,
+            res_step: 0,
+        }
+    }
 }
 
 /// The construction engine; one per worker, reused across constructions.
@@ -272,11 +311,9 @@ pub struct Builder {
     defer_paths: bool,
     paths_pending: bool,
     first: Vec<u32>,
-    target: Vec<u32>,
-    prev: Vec<u32>,
-    edge: Vec<u32>,
-    from: Vec<u32>,
-    depart: Vec<u32>,
+    /// Each UAV's flight, one record per UAV: a decision reads and writes most of it.
+    fleet: Vec<Flight>,
+    /// Each UAV's arrival step at `target`, apart: the event loop scans it.
     arrive: Vec<u32>,
     /// The UAVs arriving at the current event, in index order.
     due: Vec<u32>,
@@ -291,8 +328,6 @@ pub struct Builder {
     corridors: Corridors,
     /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
     /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
-    res_node: Vec<u32>,
-    res_step: Vec<u32>,
     res_head: Vec<u32>,
     res_next: Vec<u32>,
     /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
@@ -304,8 +339,13 @@ pub struct Builder {
     free_local: Vec<u32>,
     free_score: Vec<f64>,
     candidates: Vec<Candidate>,
-    /// (uav, edge) of every move, in order: what deposits read.
+    /// What a colony's deposit reads of the moves (`Moves`), and the list kept: (uav,
+    /// edge) of every move in order, or (0, edge) of each edge on its first use; `seen`
+    /// stamps the edges used in construction `round`.
+    record: Moves,
     moves: Vec<(u32, u32)>,
+    seen: Vec<u32>,
+    round: u32,
     flown: Vec<f64>,
     evaluator: Evaluator,
     stats: BuildStats,
@@ -356,11 +396,7 @@ impl Builder {
             defer_paths: false,
             paths_pending: false,
             first: vec![0; m],
-            target: vec![0; m],
-            prev: vec![NONE; m],
-            edge: vec![NONE; m],
-            from: vec![0; m],
-            depart: vec![0; m],
+            fleet: vec![Flight::default(); m],
             arrive: vec![0; m],
             due: vec![0; m],
             edge_head: vec![NONE; problem.graph.edges().len()],
@@ -369,8 +405,6 @@ impl Builder {
             node_next: vec![NONE; m],
             last_visit: vec![0.0; n],
             corridors: Corridors::new(&problem.graph),
-            res_node: vec![NONE; m],
-            res_step: vec![0; m],
             res_head: vec![NONE; n],
             res_next: vec![NONE; m],
             scores: vec![0.0; max_degree],
@@ -379,7 +413,10 @@ impl Builder {
             free_local: vec![0; max_degree],
             free_score: vec![0.0; max_degree],
             candidates: Vec::with_capacity(max_degree),
-            moves: Vec::with_capacity(k * m / 2 + 16),
+            record: Moves::Nothing,
+            moves: Vec::new(),
+            seen: Vec::new(),
+            round: 0,
             flown: vec![0.0; m],
             evaluator: Evaluator::new(&problem.instance),
             stats: BuildStats::default(),
@@ -408,9 +445,26 @@ impl Builder {
         &self.paths
     }
 
-    /// (uav, edge of G) of every move of the last construction, in decision order.
+    /// What the last construction recorded of its moves ([`Builder::record_moves`]): (uav,
+    /// edge of G) of every move in decision order, or (0, edge) of every edge it used, in
+    /// the order of first use; nothing unless asked.
     pub fn moves(&self) -> &[(u32, u32)] {
         &self.moves
+    }
+
+    /// Records the moves of every construction from now on as `record` says: the deposit
+    /// of a shared pheromone needs only the edges used, a per-UAV one every (uav, edge).
+    pub(crate) fn record_moves(&mut self, problem: &Problem, record: Moves) {
+        self.record = record;
+        let k = self.horizon;
+        match record {
+            Moves::Nothing => {}
+            Moves::Edges => {
+                self.seen = vec![0; problem.graph.edges().len()];
+                self.moves.reserve(problem.graph.edges().len());
+            }
+            Moves::All => self.moves.reserve(k * self.uavs / 2 + 16),
+        }
     }
 
     /// Metres flown by each UAV in the last construction (whole edges, as decided).
@@ -570,17 +624,25 @@ impl Builder {
         self.edge_head.fill(NONE);
         self.node_head.fill(NONE);
         self.res_head.fill(NONE);
-        self.res_node.fill(NONE);
         self.last_visit.fill(0.0);
         self.moves.clear();
+        if self.record == Moves::Edges {
+            // A new stamp per construction; all edges unseen again when it wraps.
+            self.round = self.round.wrapping_add(1);
+            if self.round == 0 {
+                self.seen.fill(0);
+                self.round = 1;
+            }
+        }
         self.flown.fill(0.0);
         self.stats = BuildStats::default();
         policy.reset(self.uavs);
         for m in 0..self.uavs {
             let s = inst.starts[m];
-            self.target[m] = s;
-            self.prev[m] = NONE;
-            self.edge[m] = NONE;
+            self.fleet[m] = Flight {
+                target: s,
+                ..Flight::default()
+            };
             self.arrive[m] = 0;
             self.edge_next[m] = NONE;
             self.node_next[m] = NONE;
@@ -593,7 +655,9 @@ impl Builder {
         }
         // Where each UAV makes its first decision, for `write_paths` (after a flown
         // state's committed edge: its end).
-        self.first.copy_from_slice(&self.target);
+        for (first, f) in self.first.iter_mut().zip(&self.fleet) {
+            *first = f.target;
+        }
         self.paths_pending = self.defer_paths;
         // Event-driven: only steps at which some UAV arrives at a task node matter.
         loop {
@@ -610,13 +674,14 @@ impl Builder {
             // Arrivals first, so that every decision of this step sees every visit of it.
             for d in 0..n {
                 let m = self.due[d] as usize;
-                let j = self.target[m];
+                let j = self.fleet[m].target;
                 self.evaluator.visit(j, k0);
                 self.last_visit[j as usize] = k0 as f64;
-                if self.edge[m] != NONE {
-                    unlink(&mut self.edge_head, &mut self.edge_next, self.edge[m], m);
+                let e = self.fleet[m].edge;
+                if e != NONE {
+                    unlink(&mut self.edge_head, &mut self.edge_next, e, m);
                     unlink(&mut self.node_head, &mut self.node_next, j, m);
-                    self.edge[m] = NONE;
+                    self.fleet[m].edge = NONE;
                 }
             }
             if k0 as usize + 1 >= self.reach {
@@ -643,10 +708,10 @@ impl Builder {
         k0: u32,
     ) {
         let graph = &problem.graph;
-        let i = self.target[m];
+        let i = self.fleet[m].target;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
-        let previous = (self.prev[m] != NONE).then_some(self.prev[m]);
+        let previous = (self.fleet[m].prev != NONE).then_some(self.fleet[m].prev);
         let len = arcs.len();
         // The usual case: candidates that are neither taboo nor locked nor a trap nor in
         // conflict, and their total score for the roulette. One pass with no
@@ -667,7 +732,11 @@ impl Builder {
         let (node_head, res_head) = (&self.node_head[..n], &self.res_head[..n]);
         let edge_head = &self.edge_head[..];
         let special = &self.corridors.special[base..base + len];
-        let prev = if policy.taboo() { self.prev[m] } else { NONE };
+        let prev = if policy.taboo() {
+            self.fleet[m].prev
+        } else {
+            NONE
+        };
         // The lock's flags where exclusion holds, none where it does not.
         let lock_bits = if exclusion { 2 | PENDING } else { 0 };
         let mut listed_any = false;
@@ -900,18 +969,12 @@ impl Builder {
         // are borrowed apart, so that a store into one is known not to move another's
         // buffer (no reload of their pointers between the stores).
         let Builder {
-            prev,
-            from,
-            target,
-            edge,
-            depart,
+            fleet,
             arrive,
             edge_head,
             edge_next,
             node_head,
             node_next,
-            res_node,
-            res_step,
             res_head,
             res_next,
             moves,
@@ -919,29 +982,40 @@ impl Builder {
             corridors,
             ..
         } = self;
-        prev[m] = i;
-        from[m] = i;
-        target[m] = a.to;
-        edge[m] = a.edge;
-        depart[m] = k0;
+        let f = &mut fleet[m];
+        f.prev = i;
+        f.from = i;
+        f.target = a.to;
+        f.edge = a.edge;
+        f.depart = k0;
         arrive[m] = k0 + a.segments;
         edge_next[m] = edge_head[a.edge as usize];
         edge_head[a.edge as usize] = m as u32;
         node_next[m] = node_head[a.to as usize];
         node_head[a.to as usize] = m as u32;
         // The return to a corridor's mouth: released when made, reserved when entering.
-        if res_node[m] != NONE && res_node[m] == a.to {
+        if f.res_node != NONE && f.res_node == a.to {
             unlink(res_head, res_next, a.to, m);
-            res_node[m] = NONE;
+            f.res_node = NONE;
         }
         let trip = corridors.round_trip[base + pick];
         if trip > 0 && ((k0 + trip) as usize) < self.horizon {
-            res_node[m] = i;
-            res_step[m] = k0 + trip;
+            f.res_node = i;
+            f.res_step = k0 + trip;
             res_next[m] = res_head[i as usize];
             res_head[i as usize] = m as u32;
         }
-        moves.push((m as u32, a.edge));
+        match self.record {
+            Moves::Nothing => {}
+            Moves::Edges => {
+                let seen = &mut self.seen[a.edge as usize];
+                if *seen != self.round {
+                    *seen = self.round;
+                    moves.push((0, a.edge));
+                }
+            }
+            Moves::All => moves.push((m as u32, a.edge)),
+        }
         flown[m] += a.length;
         if !self.defer_paths {
             fly(
@@ -1039,13 +1113,9 @@ struct Traffic<'a> {
     edge_head: &'a [u32],
     edge_next: &'a [u32],
     arrive: &'a [u32],
-    from: &'a [u32],
-    depart: &'a [u32],
-    target: &'a [u32],
-    edge: &'a [u32],
+    fleet: &'a [Flight],
     res_head: &'a [u32],
     res_next: &'a [u32],
-    res_step: &'a [u32],
     corridors: &'a Corridors,
     horizon: usize,
 }
@@ -1066,14 +1136,15 @@ impl Traffic<'_> {
         let mut o = self.edge_head[a.edge as usize];
         while o != NONE {
             let ou = o as usize;
-            let meets_in_time = if self.from[ou] != i {
+            let other = &self.fleet[ou];
+            let meets_in_time = if other.from != i {
                 // Opposite directions meet at step (s + k0 + d') / 2, on a node when the
                 // sum is even, on a segment when it is odd; both count up to step K.
                 // (`depart` wraps below 0 for a flight begun before step 1.)
-                (a.segments.wrapping_add(k0).wrapping_add(self.depart[ou]) as usize)
+                (a.segments.wrapping_add(k0).wrapping_add(other.depart) as usize)
                     <= 2 * (horizon - 1)
             } else {
-                self.depart[ou] == k0
+                other.depart == k0
             };
             if meets_in_time {
                 conflicts += 1;
@@ -1086,7 +1157,7 @@ impl Traffic<'_> {
             conflicts += self.arrivals(i, k0 + trip, m);
         }
         let corridor = self.corridors.arc[arc];
-        let trap = corridor != NONE && self.corridors.occupied(self.target, self.edge, corridor, m);
+        let trap = corridor != NONE && self.corridors.occupied(self.fleet, corridor, m);
         (conflicts, trap)
     }
 
@@ -1100,7 +1171,7 @@ impl Traffic<'_> {
             }
             o = self.node_next[o as usize];
         }
-        n + reserved(self.res_head, self.res_next, self.res_step, node, step, m)
+        n + reserved(self.res_head, self.res_next, self.fleet, node, step, m)
     }
 }
 
@@ -1151,7 +1222,7 @@ impl Builder {
             let q = state.previous(m);
             if inst.is_task(s) {
                 if let Some(q) = q.filter(|&q| inst.is_task(q)) {
-                    self.prev[m] = q;
+                    self.fleet[m].prev = q;
                 }
                 continue;
             }
@@ -1173,11 +1244,14 @@ impl Builder {
             for (t, slot) in row.iter_mut().enumerate().take(end + 1).skip(1) {
                 *slot = e.node_at(from, done + t as u32);
             }
-            self.prev[m] = from;
-            self.from[m] = from;
-            self.target[m] = to;
-            self.edge[m] = e_idx;
-            self.depart[m] = 0u32.wrapping_sub(done);
+            self.fleet[m] = Flight {
+                prev: from,
+                from,
+                target: to,
+                edge: e_idx,
+                depart: 0u32.wrapping_sub(done),
+                ..Flight::default()
+            };
             self.arrive[m] = left;
             self.edge_next[m] = self.edge_head[e_idx as usize];
             self.edge_head[e_idx as usize] = m as u32;
@@ -1191,11 +1265,11 @@ impl Corridors {
     /// Whether a UAV other than `m` is inside corridor `c`: standing on or flying to one of
     /// its nodes (`target`), or flying one of its edges (`edge`). O(M), and only for arcs
     /// that enter a corridor.
-    fn occupied(&self, target: &[u32], edge: &[u32], c: u32, m: usize) -> bool {
-        (0..target.len()).any(|o| {
+    fn occupied(&self, fleet: &[Flight], c: u32, m: usize) -> bool {
+        fleet.iter().enumerate().any(|(o, f)| {
             o != m
-                && (self.node[target[o] as usize] == c
-                    || (edge[o] != NONE && self.edge[edge[o] as usize] == c))
+                && (self.node[f.target as usize] == c
+                    || (f.edge != NONE && self.edge[f.edge as usize] == c))
         })
     }
 }
@@ -1282,11 +1356,11 @@ impl Corridors {
 }
 
 /// Reservations at `node` for step `step` held by UAVs other than `m`.
-fn reserved(head: &[u32], next: &[u32], step_of: &[u32], node: u32, step: u32, m: usize) -> u32 {
+fn reserved(head: &[u32], next: &[u32], fleet: &[Flight], node: u32, step: u32, m: usize) -> u32 {
     let mut n = 0;
     let mut o = head[node as usize];
     while o != NONE {
-        if step_of[o as usize] == step && o as usize != m {
+        if fleet[o as usize].res_step == step && o as usize != m {
             n += 1;
         }
         o = next[o as usize];
@@ -1367,7 +1441,7 @@ fn choose(
 mod tests {
     use omaco_graph::{Discretised, EdgeInput, Node, Topology};
 
-    use super::{Corridors, NONE};
+    use super::{Corridors, Flight, NONE};
 
     /// A triangle 0-1-2 with an arm 2-3-4 (4 a dead end) and a leaf 5 on node 0.
     fn graph() -> Discretised {
@@ -1411,10 +1485,17 @@ mod tests {
         assert_eq!(arc(1, 2), NONE);
         // Occupancy: a UAV flying to node 3 is inside the arm; one at node 1 is not.
         let edge_23 = g.arcs(2).iter().find(|a| a.to == 3).unwrap().edge;
-        assert!(c.occupied(&[0, 3], &[NONE, edge_23], c.node[4], 0));
-        assert!(!c.occupied(&[0, 1], &[NONE, NONE], c.node[4], 0));
+        let fleet = |uavs: [(u32, u32); 2]| {
+            uavs.map(|(target, edge)| Flight {
+                target,
+                edge,
+                ..Flight::default()
+            })
+        };
+        assert!(c.occupied(&fleet([(0, NONE), (3, edge_23)]), c.node[4], 0));
+        assert!(!c.occupied(&fleet([(0, NONE), (1, NONE)]), c.node[4], 0));
         assert!(
-            !c.occupied(&[3, 1], &[edge_23, NONE], c.node[4], 0),
+            !c.occupied(&fleet([(3, edge_23), (1, NONE)]), c.node[4], 0),
             "itself does not count"
         );
     }
