@@ -260,12 +260,12 @@ impl Policy for ColonyPolicy<'_> {
         let start = layer * self.arcs + base;
         let w = &self.weights[start..start + arcs.len()];
         if self.greedy {
-            let (last, now) = d.last_and_now();
+            let now = d.now();
             let c = d.step_seconds();
             let r = &self.r_offset[base..base + arcs.len()];
             for (((o, a), &w), &r) in out.iter_mut().zip(arcs).zip(w).zip(r) {
                 // The same expression as `score`, so that both give the same bits.
-                *o = w * ((now - last[a.to as usize]) * c + r);
+                *o = w * ((now - d.last(a.to)) * c + r);
             }
         } else {
             out.copy_from_slice(w);
@@ -285,13 +285,13 @@ impl Policy for ColonyPolicy<'_> {
         let start = layer * self.arcs + base;
         let w = &self.weights[start..start + arcs.len()];
         if self.greedy {
-            let (last, now) = d.last_and_now();
+            let now = d.now();
             let c = d.step_seconds();
             let r = &self.r_offset[base..base + arcs.len()];
             for (o, &l) in out.iter_mut().zip(locals) {
                 let l = l as usize;
                 // The expression of `score_all`, term for term: the same bits.
-                *o = w[l] * ((now - last[arcs[l].to as usize]) * c + r[l]);
+                *o = w[l] * ((now - d.last(arcs[l].to)) * c + r[l]);
             }
         } else {
             for (o, &l) in out.iter_mut().zip(locals) {

@@ -63,8 +63,8 @@ pub struct Decision<'a> {
     pub step: u32,
     /// The task node the UAV came from, if any.
     pub previous: Option<u32>,
-    /// Step of each task node's last visit (0: none since k = 1), as an exact float.
-    last_visit: &'a [f64],
+    /// Per task node: the step of its last visit (0: none since k = 1), as an exact float.
+    nodes: &'a [NodeCell],
     now: f64,
     step_seconds: f64,
 }
@@ -72,7 +72,7 @@ pub struct Decision<'a> {
 impl<'a> Decision<'a> {
     /// UAV `m` deciding at task node `from` at 0-based step `k0`.
     fn at(
-        last_visit: &'a [f64],
+        nodes: &'a [NodeCell],
         problem: &Problem,
         m: usize,
         k0: u32,
@@ -84,23 +84,29 @@ impl<'a> Decision<'a> {
             from,
             step: k0,
             previous,
-            last_visit,
+            nodes,
             now: k0 as f64,
             step_seconds: problem.instance.step_seconds,
         }
     }
 
-    /// The step of task node `j`'s last visit (0 when none since k = 1) and the current
-    /// step, as exact floats: f_{k,j} = (now - last) c.
+    /// The step of task node `j`'s last visit (0 when none since k = 1), as an exact
+    /// float: f_{k,j} = (now - last) c.
     #[inline]
-    pub fn last_and_now(&self) -> (&[f64], f64) {
-        (self.last_visit, self.now)
+    pub fn last(&self, j: u32) -> f64 {
+        self.nodes[j as usize].last
+    }
+
+    /// The current step (k - 1), as an exact float.
+    #[inline]
+    pub fn now(&self) -> f64 {
+        self.now
     }
 
     /// f_{k,j}: seconds since task node `j` was last visited (or since k = 1).
     #[inline]
     pub fn waiting(&self, j: u32) -> f64 {
-        (self.now - self.last_visit[j as usize]) * self.step_seconds
+        (self.now - self.last(j)) * self.step_seconds
     }
 
     /// Step seconds c.
@@ -242,13 +248,12 @@ impl Candidate {
 macro_rules! traffic {
     ($b:expr) => {
         Traffic {
-            node_head: &$b.node_head,
+            nodes: &$b.nodes,
             node_next: &$b.node_next,
             edge_head: &$b.edge_head,
             edge_next: &$b.edge_next,
             arrive: &$b.arrive,
             fleet: &$b.fleet,
-            res_head: &$b.res_head,
             res_next: &$b.res_next,
             corridors: &$b.corridors,
             horizon: $b.reach,
@@ -265,6 +270,25 @@ pub(crate) enum Moves {
     Edges,
     /// (uav, edge) of every move, in order.
     All,
+}
+
+/// What a decision reads of each task node of its candidates, in one place: the step of
+/// its last visit as an exact float (f_{k,j} = (k - last) c, equal gaps give equal waits),
+/// and the heads of the intrusive lists of the UAVs flying to it and of those that
+/// reserved their return to it.
+#[derive(Debug, Clone, Copy)]
+struct NodeCell {
+    last: f64,
+    head: u32,
+    res: u32,
+}
+
+impl NodeCell {
+    const EMPTY: NodeCell = NodeCell {
+        last: 0.0,
+        head: NONE,
+        res: NONE,
+    };
 }
 
 /// One UAV's flight in a construction.
@@ -320,15 +344,14 @@ pub struct Builder {
     /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node.
     edge_head: Vec<u32>,
     edge_next: Vec<u32>,
-    node_head: Vec<u32>,
+    /// Per task node: its last visit and the heads of its two lists ([`NodeCell`]).
+    nodes: Vec<NodeCell>,
     node_next: Vec<u32>,
     /// Step of each task node's last visit as an exact float: f_{k,j} = (k - last) c with
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
-    last_visit: Vec<f64>,
     corridors: Corridors,
     /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
     /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
-    res_head: Vec<u32>,
     res_next: Vec<u32>,
     /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
     /// conflict 8) and conflict count; full `Candidate`s only when the fast path fails.
@@ -401,11 +424,9 @@ impl Builder {
             due: vec![0; m],
             edge_head: vec![NONE; problem.graph.edges().len()],
             edge_next: vec![NONE; m],
-            node_head: vec![NONE; n],
+            nodes: vec![NodeCell::EMPTY; n],
             node_next: vec![NONE; m],
-            last_visit: vec![0.0; n],
             corridors: Corridors::new(&problem.graph),
-            res_head: vec![NONE; n],
             res_next: vec![NONE; m],
             scores: vec![0.0; max_degree],
             flags: vec![0; max_degree],
@@ -622,9 +643,7 @@ impl Builder {
         let k = self.horizon;
         self.evaluator.reset_for(inst);
         self.edge_head.fill(NONE);
-        self.node_head.fill(NONE);
-        self.res_head.fill(NONE);
-        self.last_visit.fill(0.0);
+        self.nodes.fill(NodeCell::EMPTY);
         self.moves.clear();
         if self.record == Moves::Edges {
             // A new stamp per construction; all edges unseen again when it wraps.
@@ -676,11 +695,11 @@ impl Builder {
                 let m = self.due[d] as usize;
                 let j = self.fleet[m].target;
                 self.evaluator.visit(j, k0);
-                self.last_visit[j as usize] = k0 as f64;
+                self.nodes[j as usize].last = k0 as f64;
                 let e = self.fleet[m].edge;
                 if e != NONE {
-                    unlink(&mut self.edge_head, &mut self.edge_next, e, m);
-                    unlink(&mut self.node_head, &mut self.node_next, j, m);
+                    unlink(&mut self.edge_head[e as usize], &mut self.edge_next, m);
+                    unlink(&mut self.nodes[j as usize].head, &mut self.node_next, m);
                     self.fleet[m].edge = NONE;
                 }
             }
@@ -728,8 +747,7 @@ impl Builder {
         let free_local = &mut self.free_local[..len];
         // Slices, not the Vecs: their pointers stay in registers across the byte stores;
         // the two per node of one length, so that one bounds check covers both.
-        let n = self.node_head.len();
-        let (node_head, res_head) = (&self.node_head[..n], &self.res_head[..n]);
+        let nodes = &self.nodes[..];
         let edge_head = &self.edge_head[..];
         let special = &self.corridors.special[base..base + len];
         let prev = if policy.taboo() {
@@ -744,9 +762,10 @@ impl Builder {
         for l in 0..len {
             let a = &arcs[l];
             let to = a.to as usize;
-            let on = node_head[to];
+            let cell = &nodes[to];
+            let on = cell.head;
             let locked = (on != NONE) as u8 * lock_bits;
-            let busy = (on & res_head[to] & edge_head[a.edge as usize] != NONE) | special[l];
+            let busy = (on & cell.res & edge_head[a.edge as usize] != NONE) | special[l];
             let listed = busy & (locked == 0);
             listed_any |= listed;
             let fl = (prev == a.to) as u8 | locked | (listed as u8) * UNCHECKED;
@@ -761,7 +780,7 @@ impl Builder {
         // The scores: of the free candidates alone where the policy can (the others are
         // scored only if the rare path below ranks them), else of all, packed as the free
         // ones are; negative scores count as 0.
-        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
+        let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         let free_score = &mut self.free_score[..count];
         let some = policy.score_some(&d, base, arcs, &self.free_local[..count], free_score);
         // Whether `scores` holds every candidate's score, non-negative.
@@ -838,7 +857,7 @@ impl Builder {
         });
         // The rare cases work on full candidates.
         if fast.is_none() {
-            let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
+            let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
             score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
             self.settle_all(problem, i, k0, m);
             self.candidates.clear();
@@ -946,7 +965,7 @@ impl Builder {
         let graph = &problem.graph;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
-        let d = Decision::at(&self.last_visit, problem, m, k0, i, previous);
+        let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         let fl = self.flags[pick];
         self.stats.taboo_released += (fl & 1 != 0) as usize;
         self.stats.lock_released += (fl & 2 != 0) as usize;
@@ -973,9 +992,8 @@ impl Builder {
             arrive,
             edge_head,
             edge_next,
-            node_head,
+            nodes,
             node_next,
-            res_head,
             res_next,
             moves,
             flown,
@@ -991,19 +1009,19 @@ impl Builder {
         arrive[m] = k0 + a.segments;
         edge_next[m] = edge_head[a.edge as usize];
         edge_head[a.edge as usize] = m as u32;
-        node_next[m] = node_head[a.to as usize];
-        node_head[a.to as usize] = m as u32;
+        node_next[m] = nodes[a.to as usize].head;
+        nodes[a.to as usize].head = m as u32;
         // The return to a corridor's mouth: released when made, reserved when entering.
         if f.res_node != NONE && f.res_node == a.to {
-            unlink(res_head, res_next, a.to, m);
+            unlink(&mut nodes[a.to as usize].res, res_next, m);
             f.res_node = NONE;
         }
         let trip = corridors.round_trip[base + pick];
         if trip > 0 && ((k0 + trip) as usize) < self.horizon {
             f.res_node = i;
             f.res_step = k0 + trip;
-            res_next[m] = res_head[i as usize];
-            res_head[i as usize] = m as u32;
+            res_next[m] = nodes[i as usize].res;
+            nodes[i as usize].res = m as u32;
         }
         match self.record {
             Moves::Nothing => {}
@@ -1108,13 +1126,12 @@ fn fly(paths: &mut [u32], k: usize, m: usize, k0: u32, i: u32, a: &Arc, e: &Disc
 /// What the feasibility check of a candidate reads: the other UAVs' flights and the
 /// reservations, borrowed from the builder for one decision.
 struct Traffic<'a> {
-    node_head: &'a [u32],
+    nodes: &'a [NodeCell],
     node_next: &'a [u32],
     edge_head: &'a [u32],
     edge_next: &'a [u32],
     arrive: &'a [u32],
     fleet: &'a [Flight],
-    res_head: &'a [u32],
     res_next: &'a [u32],
     corridors: &'a Corridors,
     horizon: usize,
@@ -1164,14 +1181,15 @@ impl Traffic<'_> {
     /// UAVs other than `m` arriving at `node` at `step`, reservations included.
     fn arrivals(&self, node: u32, step: u32, m: usize) -> u32 {
         let mut n = 0;
-        let mut o = self.node_head[node as usize];
+        let cell = &self.nodes[node as usize];
+        let mut o = cell.head;
         while o != NONE {
             if self.arrive[o as usize] == step {
                 n += 1;
             }
             o = self.node_next[o as usize];
         }
-        n + reserved(self.res_head, self.res_next, self.fleet, node, step, m)
+        n + reserved(cell.res, self.res_next, self.fleet, step, m)
     }
 }
 
@@ -1213,8 +1231,8 @@ impl Builder {
         let Some(state) = inst.state.as_ref() else {
             return;
         };
-        for (j, last) in self.last_visit.iter_mut().enumerate() {
-            *last = -(inst.initial_waiting(j) as f64);
+        for (j, cell) in self.nodes.iter_mut().enumerate() {
+            cell.last = -(inst.initial_waiting(j) as f64);
         }
         let k = self.horizon;
         for m in 0..self.uavs {
@@ -1255,8 +1273,8 @@ impl Builder {
             self.arrive[m] = left;
             self.edge_next[m] = self.edge_head[e_idx as usize];
             self.edge_head[e_idx as usize] = m as u32;
-            self.node_next[m] = self.node_head[to as usize];
-            self.node_head[to as usize] = m as u32;
+            self.node_next[m] = self.nodes[to as usize].head;
+            self.nodes[to as usize].head = m as u32;
         }
     }
 }
@@ -1356,9 +1374,9 @@ impl Corridors {
 }
 
 /// Reservations at `node` for step `step` held by UAVs other than `m`.
-fn reserved(head: &[u32], next: &[u32], fleet: &[Flight], node: u32, step: u32, m: usize) -> u32 {
+fn reserved(head: u32, next: &[u32], fleet: &[Flight], step: u32, m: usize) -> u32 {
     let mut n = 0;
-    let mut o = head[node as usize];
+    let mut o = head;
     while o != NONE {
         if fleet[o as usize].res_step == step && o as usize != m {
             n += 1;
@@ -1368,11 +1386,11 @@ fn reserved(head: &[u32], next: &[u32], fleet: &[Flight], node: u32, step: u32, 
     n
 }
 
-/// Removes UAV `m` from the list starting at `head[key]`.
-fn unlink(head: &mut [u32], next: &mut [u32], key: u32, m: usize) {
-    let mut cur = head[key as usize];
+/// Removes UAV `m` from the list starting at `head`.
+fn unlink(head: &mut u32, next: &mut [u32], m: usize) {
+    let mut cur = *head;
     if cur == m as u32 {
-        head[key as usize] = next[m];
+        *head = next[m];
         next[m] = NONE;
         return;
     }
@@ -1517,5 +1535,66 @@ mod tests {
         assert_ne!(c.node[3], NONE);
         assert_eq!(c.node[1], NONE);
         assert_eq!(c.node[2], NONE);
+    }
+}
+
+#[cfg(test)]
+mod record_tests {
+    use omaco_model::Scenario;
+
+    use super::{Builder, Moves};
+    use crate::rng;
+
+    /// A policy that likes every move the same: the roulette picks uniformly.
+    struct Flat;
+
+    impl super::Policy for Flat {
+        fn score(&mut self, _: &super::Decision<'_>, _: usize, _: &omaco_graph::Arc) -> f64 {
+            1.0
+        }
+    }
+
+    /// The edges of every move of the last construction, from its log.
+    fn flown_edges(b: &Builder, problem: &omaco_model::Problem) -> Vec<(u32, u32)> {
+        let mut at: Vec<u32> = problem.instance.starts.clone();
+        b.log()
+            .iter()
+            .map(|l| {
+                let a = problem.graph.arcs(at[l.uav as usize])[l.local as usize];
+                at[l.uav as usize] = a.to;
+                (l.uav, a.edge)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn moves_are_recorded_as_asked() {
+        let problem = Scenario::builtin("paper-incomplete-15")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let mut b = Builder::new(&problem);
+        for record in [Moves::All, Moves::Edges, Moves::Nothing] {
+            b.record_moves(&problem, record);
+            // Two constructions each: the second must not see the first's edges as used.
+            for seed in 1..=2 {
+                b.build(&problem, &mut Flat, true, &mut rng::stream(seed, 0, 0));
+                let every = flown_edges(&b, &problem);
+                let want: Vec<(u32, u32)> = match record {
+                    Moves::All => every,
+                    Moves::Edges => {
+                        let mut seen = std::collections::HashSet::new();
+                        every
+                            .iter()
+                            .filter(|&&(_, e)| seen.insert(e))
+                            .map(|&(_, e)| (0, e))
+                            .collect()
+                    }
+                    Moves::Nothing => Vec::new(),
+                };
+                assert!(record == Moves::Nothing || !want.is_empty());
+                assert_eq!(b.moves(), &want[..], "{record:?}, seed {seed}");
+            }
+        }
     }
 }
