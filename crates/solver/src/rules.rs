@@ -768,7 +768,7 @@ impl Builder {
             let busy = (on & cell.res & edge_head[a.edge as usize] != NONE) | special[l];
             let listed = busy & (locked == 0);
             listed_any |= listed;
-            let fl = (prev == a.to) as u8 | locked | (listed as u8) * UNCHECKED;
+            let fl = (prev == a.to) as u8 | locked | ((listed as u8) * UNCHECKED);
             flags[l] = fl;
             free_local[count] = l as u32;
             count += (fl == 0) as usize;
