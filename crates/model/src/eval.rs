@@ -110,35 +110,81 @@ impl Evaluation {
     }
 }
 
+/// What the evaluator keeps of one task node, in one place: a visit reads and writes
+/// one record (one bounds check, one cache line).
+#[derive(Debug, Clone, Default)]
+#[repr(align(64))]
+struct Node {
+    last: u32,
+    /// The first visit of the plan (a loop's wrap period ends there).
+    first: u32,
+    visits: u32,
+    max_period: u32,
+    /// 0-based steps `lo..hi` over which the node counts (`Instance::task_span`): a node
+    /// added mid-horizon starts at `lo` as at a cold start; visits outside are no visits
+    /// of the plan. `len` is `hi - lo` (0 for an empty span), so that the span is one
+    /// comparison.
+    lo: u32,
+    hi: u32,
+    len: u32,
+    /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first
+    /// period of a node is measured from its last visit before step 1.
+    origin: u32,
+    /// Periods in steps, in step order (a loop's wrap period last, added by `finish`):
+    /// grouped by node as they come, so the entropies need no sort.
+    periods: Vec<u32>,
+}
+
+impl Node {
+    fn cold() -> Self {
+        let mut s = Node::default();
+        s.clear();
+        s
+    }
+
+    /// A cold start, the buffer of the periods kept.
+    fn clear(&mut self) {
+        self.last = NEVER;
+        self.first = NEVER;
+        self.visits = 0;
+        self.max_period = 0;
+        self.lo = 0;
+        self.hi = u32::MAX;
+        self.len = u32::MAX;
+        self.origin = 0;
+        self.periods.clear();
+    }
+    fn wrap_steps(&self, horizon: u32) -> Option<u32> {
+        (self.last != NEVER).then(|| horizon - self.last + self.first)
+    }
+
+    /// f at the node's last step (K, or the step it was removed), in steps.
+    fn tail_steps(&self, horizon: u32) -> u32 {
+        let end = horizon.min(self.hi).saturating_sub(1);
+        if self.last == NEVER {
+            return end.saturating_sub(self.lo) + self.origin;
+        }
+        end.saturating_sub(self.last)
+    }
+}
+
 /// Accumulates task-node visits in non-decreasing step order and turns them into costs.
 /// Buffers are reused between plans: no allocation once warm.
 #[derive(Debug, Clone, Default)]
 pub struct Evaluator {
-    last: Vec<u32>,
-    /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first period
-    /// of a node is measured from its last visit before step 1.
-    origin: Vec<u32>,
-    /// 0-based steps `lo[i]..hi[i]` over which task node i counts (`Instance::task_span`):
-    /// a node added mid-horizon starts at `lo` as at a cold start; visits outside are no
-    /// visits of the plan.
-    lo: Vec<u32>,
-    hi: Vec<u32>,
+    nodes: Vec<Node>,
     /// A loop plan's periods are read cyclically (`HorizonMode::Loop`): a node's first
     /// visit of the lap ends no period; [`Evaluator::finish`] adds the one across the wrap,
     /// from its last visit to its first of the next lap, K - last + first steps.
     looped: bool,
     wrapped: bool,
-    first: Vec<u32>,
-    visits: Vec<u32>,
-    max_period: Vec<u32>,
-    /// (node, period in steps) of every period, in step order, for the entropies.
-    keys: Vec<(u32, u32)>,
-    /// Scratch of the entropies: periods grouped by node, and counts per period value.
-    offsets: Vec<u32>,
-    fill: Vec<u32>,
-    grouped: Vec<u32>,
-    stamp: Vec<u32>,
-    count: Vec<u32>,
+    /// Scratch of the entropies: per period value, the stamp of the node being counted
+    /// (high half) and its count of the value (low half), so that the table is never
+    /// cleared; the last stamp given; one node's distinct values in order of first
+    /// appearance.
+    tally: Vec<u64>,
+    stamp: u32,
+    distinct: Vec<u32>,
     entropy: Vec<f64>,
     /// n ln n for n = 0.. (grown on demand): H = ln n - (1/n) Σ c ln c needs no log per
     /// distinct value.
@@ -157,38 +203,32 @@ impl Evaluator {
     pub fn reset_for(&mut self, instance: &Instance) {
         self.reset(instance.task_count);
         self.looped = instance.is_loop();
-        if instance.state.is_some() {
-            for (i, o) in self.origin.iter_mut().enumerate() {
-                *o = instance.initial_waiting(i);
-            }
+        let state = instance.state.is_some();
+        let spans = instance.task_spans.is_some();
+        if !state && !spans {
+            return;
         }
-        if instance.task_spans.is_some() {
-            for i in 0..instance.task_count {
+        for (i, s) in self.nodes.iter_mut().enumerate() {
+            if state {
+                s.origin = instance.initial_waiting(i);
+            }
+            if spans {
                 let (lo, hi) = instance.task_span(i);
-                self.lo[i] = lo as u32;
-                self.hi[i] = hi as u32;
+                s.lo = lo as u32;
+                s.hi = hi as u32;
+                s.len = s.hi.saturating_sub(s.lo);
             }
         }
     }
 
     /// Forgets the previous plan.
     pub fn reset(&mut self, task_count: usize) {
-        self.last.clear();
-        self.last.resize(task_count, NEVER);
-        self.visits.clear();
-        self.visits.resize(task_count, 0);
-        self.first.clear();
-        self.first.resize(task_count, NEVER);
+        self.nodes.truncate(task_count);
+        for s in &mut self.nodes {
+            s.clear();
+        }
+        self.nodes.resize_with(task_count, Node::cold);
         self.wrapped = false;
-        self.origin.clear();
-        self.origin.resize(task_count, 0);
-        self.lo.clear();
-        self.lo.resize(task_count, 0);
-        self.hi.clear();
-        self.hi.resize(task_count, u32::MAX);
-        self.max_period.clear();
-        self.max_period.resize(task_count, 0);
-        self.keys.clear();
         self.entropy.clear();
         self.entropy.resize(task_count, 0.0);
     }
@@ -198,28 +238,27 @@ impl Evaluator {
     /// Returns the period that ended, in steps, if any.
     #[inline]
     pub fn visit(&mut self, node: u32, k0: u32) -> Option<u32> {
-        let i = node as usize;
-        let last = self.last[i];
-        if last == k0 || k0 < self.lo[i] || k0 >= self.hi[i] {
+        let s = &mut self.nodes[node as usize];
+        let last = s.last;
+        // Outside lo..hi, k0 - lo wraps to at least len.
+        if last == k0 || k0.wrapping_sub(s.lo) >= s.len {
             return None;
         }
-        self.visits[i] += 1;
-        self.last[i] = k0;
+        s.visits += 1;
+        s.last = k0;
         let period = if last == NEVER {
             // Once per node: a loop's first visit ends the period across the wrap, which
             // `finish` adds; k = 1 ends none at a cold start, nor a node's first step.
-            self.first[i] = k0;
-            if k0 == self.lo[i] || self.looped {
+            s.first = k0;
+            if k0 == s.lo || self.looped {
                 return None;
             }
-            k0 - self.lo[i] + self.origin[i]
+            k0 - s.lo + s.origin
         } else {
             k0 - last
         };
-        if period > self.max_period[i] {
-            self.max_period[i] = period;
-        }
-        self.keys.push((node, period));
+        s.max_period = s.max_period.max(period);
+        s.periods.push(period);
         Some(period)
     }
 
@@ -259,12 +298,13 @@ impl Evaluator {
 
     /// Visits so far at task node `node`.
     pub fn visits(&self, node: usize) -> u32 {
-        self.visits[node]
+        self.nodes[node].visits
     }
 
     /// Last step (0-based) at which `node` was visited, if any.
     pub fn last_visit(&self, node: usize) -> Option<u32> {
-        (self.last[node] != NEVER).then_some(self.last[node])
+        let last = self.nodes[node].last;
+        (last != NEVER).then_some(last)
     }
 
     /// Costs of the visits fed so far, for a horizon of `instance.horizon` steps.
@@ -273,20 +313,20 @@ impl Evaluator {
         let horizon = instance.horizon as u32;
         if self.looped && !self.wrapped {
             self.wrapped = true;
-            for i in 0..instance.task_count {
-                if let Some(p) = self.wrap_steps(i, horizon) {
-                    self.max_period[i] = self.max_period[i].max(p);
-                    self.keys.push((i as u32, p));
+            for s in &mut self.nodes {
+                if let Some(p) = s.wrap_steps(horizon) {
+                    s.max_period = s.max_period.max(p);
+                    s.periods.push(p);
                 }
             }
         }
+        let tail = instance.cost.reading == Reading::WithTail;
         let mut j1 = 0.0f64;
-        for i in 0..instance.task_count {
-            let mut worst = self.max_period[i];
-            if instance.cost.reading == Reading::WithTail {
-                worst = worst.max(self.tail_steps(i, horizon));
+        for (s, &t) in self.nodes.iter().zip(&instance.periods) {
+            let mut worst = s.max_period;
+            if tail {
+                worst = worst.max(s.tail_steps(horizon));
             }
-            let t = instance.periods[i];
             let over = (worst as f64 * c - t).max(0.0) / t;
             j1 = j1.max(over);
         }
@@ -305,79 +345,76 @@ impl Evaluator {
     /// a lap to its first of the next (K for a node visited once). `None` outside a loop
     /// and for a node never visited.
     pub fn wrap_steps(&self, i: usize, horizon: u32) -> Option<u32> {
-        (self.looped && self.last[i] != NEVER).then(|| horizon - self.last[i] + self.first[i])
-    }
-
-    /// f at the node's last step (K, or the step it was removed), in steps.
-    fn tail_steps(&self, i: usize, horizon: u32) -> u32 {
-        let end = horizon.min(self.hi[i]).saturating_sub(1);
-        if self.last[i] == NEVER {
-            return end.saturating_sub(self.lo[i]) + self.origin[i];
+        if !self.looped {
+            return None;
         }
-        end.saturating_sub(self.last[i])
+        self.nodes[i].wrap_steps(horizon)
     }
 
-    /// H_i of every node in O(visits + N + K): periods are grouped by node (a counting
-    /// sort that keeps step order), then counted per value with stamps; no sort, no map.
+    /// H_i of every node in O(visits + N + max period): each node's periods are counted
+    /// per value (a table stamped per node, never cleared), and its distinct values summed
+    /// in order of first appearance; no sort, no map.
     fn compute_entropies(&mut self) {
-        let n = self.entropy.len();
-        self.offsets.clear();
-        self.offsets.resize(n + 1, 0);
-        for &(i, _) in &self.keys {
-            self.offsets[i as usize + 1] += 1;
+        let longest = self
+            .nodes
+            .iter()
+            .map(|s| s.periods.len())
+            .max()
+            .unwrap_or(0);
+        while self.n_ln_n.len() <= longest {
+            let x = self.n_ln_n.len() as f64;
+            self.n_ln_n.push(if x > 0.0 { x * x.ln() } else { 0.0 });
         }
-        for i in 0..n {
-            self.offsets[i + 1] += self.offsets[i];
+        let max_p = self.nodes.iter().map(|s| s.max_period).max().unwrap_or(0) as usize;
+        if self.tally.len() <= max_p {
+            self.tally.resize(max_p + 1, 0);
         }
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.offsets[..n]);
-        self.grouped.resize(self.keys.len(), 0);
-        for &(i, p) in &self.keys {
-            let f = &mut self.fill[i as usize];
-            self.grouped[*f as usize] = p;
-            *f += 1;
+        if self.distinct.len() < longest {
+            self.distinct.resize(longest, 0);
         }
-        let max_p = self.max_period.iter().copied().max().unwrap_or(0) as usize;
-        if self.stamp.len() <= max_p {
-            self.stamp.resize(max_p + 1, NEVER);
-            self.count.resize(max_p + 1, 0);
-        }
-        for i in 0..n {
-            let periods = &self.grouped[self.offsets[i] as usize..self.offsets[i + 1] as usize];
-            let len = periods.len();
+        // Local slices: the stores of the loops below cannot then alias the vectors'
+        // pointers, which would be reloaded at every period.
+        let tally = &mut self.tally[..];
+        let distinct = &mut self.distinct[..];
+        let n_ln_n = &self.n_ln_n[..];
+        let mut stamp = self.stamp;
+        for (s, h) in self.nodes.iter().zip(&mut self.entropy) {
+            let len = s.periods.len();
             if len < 2 {
-                self.entropy[i] = 0.0;
+                *h = 0.0;
                 continue;
             }
-            while self.n_ln_n.len() <= len {
-                let x = self.n_ln_n.len() as f64;
-                self.n_ln_n.push(if x > 0.0 { x * x.ln() } else { 0.0 });
+            // A fresh stamp per node; on wrap-around the table is cleared once.
+            stamp = stamp.wrapping_add(1);
+            if stamp == 0 {
+                tally.fill(0);
+                stamp = 1;
             }
-            for &p in periods {
-                let p = p as usize;
-                if self.stamp[p] != i as u32 {
-                    self.stamp[p] = i as u32;
-                    self.count[p] = 0;
-                }
-                self.count[p] += 1;
+            let mine = (stamp as u64) << 32;
+            let mut found = 0;
+            for &p in &s.periods {
+                // Without a branch on a value seen before: it is one half of the time.
+                let t = &mut tally[p as usize];
+                let seen = *t >> 32 == stamp as u64;
+                *t = if seen { *t + 1 } else { mine | 1 };
+                distinct[found] = p;
+                found += !seen as usize;
             }
-            // H = -Σ (c/n) ln(c/n) = (n ln n - Σ c ln c) / n, each distinct value once.
+            // H = -Σ (c/n) ln(c/n) = (n ln n - Σ c ln c) / n, each distinct value once, in
+            // order of first appearance (the order fixes the bits of the sum).
             let mut sum = 0.0;
-            for &p in periods {
-                let p = p as usize;
-                if self.stamp[p] == i as u32 {
-                    sum += self.n_ln_n[self.count[p] as usize];
-                    self.stamp[p] = NEVER;
-                }
+            for &p in &distinct[..found] {
+                sum += n_ln_n[tally[p as usize] as u32 as usize];
             }
-            let total = self.n_ln_n[len];
+            let total = n_ln_n[len];
             // One distinct value gives 0 up to rounding; report exactly 0, never below.
-            self.entropy[i] = if sum == total {
+            *h = if sum == total {
                 0.0
             } else {
                 ((total - sum) / len as f64).max(0.0)
             };
         }
+        self.stamp = stamp;
     }
 }
 
@@ -393,45 +430,39 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
     let n = instance.task_count;
     let c = instance.step_seconds;
     let mut e = Evaluator::new(instance);
-    let mut periods: Vec<Vec<f64>> = vec![Vec::new(); n];
-    for k0 in 0..instance.horizon {
-        for (m, p) in plan.paths.iter().enumerate() {
-            let Some(v) = instance.at(p, m, k0) else {
-                continue;
-            };
-            if (v as usize) < n
-                && let Some(steps) = e.visit(v, k0 as u32)
-            {
-                periods[v as usize].push(steps as f64 * c);
-            }
-        }
-    }
+    e.visit_plan(instance, &plan.paths);
     let costs = e.finish(instance);
     let horizon = instance.horizon as u32;
-    // A loop's period across the wrap ends at the node's first visit: first in step order.
-    for (i, p) in periods.iter_mut().enumerate() {
-        if let Some(w) = e.wrap_steps(i, horizon) {
-            p.insert(0, w as f64 * c);
-        }
-    }
-    let per_node = periods
-        .into_iter()
+    let per_node = e
+        .nodes
+        .iter()
         .enumerate()
-        .map(|(i, periods)| {
+        .map(|(i, s)| {
+            // A loop's period across the wrap ends at the node's first visit: first in
+            // step order here, although the evaluator adds it last.
+            let mut steps = &s.periods[..];
+            let mut periods = Vec::with_capacity(steps.len());
+            if e.wrap_steps(i, horizon).is_some()
+                && let Some((&w, rest)) = steps.split_last()
+            {
+                periods.push(w as f64 * c);
+                steps = rest;
+            }
+            periods.extend(steps.iter().map(|&p| p as f64 * c));
             let max_period = periods.iter().copied().fold(0.0, f64::max);
             let mean_period = if periods.is_empty() {
                 0.0
             } else {
                 periods.iter().sum::<f64>() / periods.len() as f64
             };
-            let tail = e.tail_steps(i, horizon) as f64 * c;
+            let tail = s.tail_steps(horizon) as f64 * c;
             let worst = match instance.cost.reading {
                 Reading::Paper => max_period,
                 Reading::WithTail => max_period.max(tail),
             };
             NodeStats {
                 index: i,
-                visits: e.visits[i],
+                visits: s.visits,
                 max_period,
                 mean_period,
                 entropy: e.entropy[i],
@@ -446,5 +477,309 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
         reading: instance.cost.reading,
         per_node,
         retired: (0..n).filter(|&i| !instance.needs_visit(i)).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{CostSettings, HorizonMode, Span, State};
+    use omaco_graph::Adjacency;
+    use proptest::prelude::*;
+
+    /// The evaluator as it was before the per-node records: flat arrays, every period
+    /// keyed (node, period) in step order and grouped by a counting sort in `finish`. The
+    /// oracle of the bits: the plans the planners pick depend on them.
+    struct Sorted {
+        last: Vec<u32>,
+        first: Vec<u32>,
+        origin: Vec<u32>,
+        lo: Vec<u32>,
+        hi: Vec<u32>,
+        max_period: Vec<u32>,
+        keys: Vec<(u32, u32)>,
+        looped: bool,
+        entropy: Vec<f64>,
+    }
+
+    impl Sorted {
+        fn new(inst: &Instance) -> Self {
+            let n = inst.task_count;
+            let spans: Vec<(usize, usize)> = (0..n).map(|i| inst.task_span(i)).collect();
+            Sorted {
+                last: vec![NEVER; n],
+                first: vec![NEVER; n],
+                origin: (0..n).map(|i| inst.initial_waiting(i)).collect(),
+                lo: spans.iter().map(|s| s.0 as u32).collect(),
+                hi: match inst.task_spans {
+                    Some(_) => spans.iter().map(|s| s.1 as u32).collect(),
+                    None => vec![u32::MAX; n],
+                },
+                max_period: vec![0; n],
+                keys: Vec::new(),
+                looped: inst.is_loop(),
+                entropy: vec![0.0; n],
+            }
+        }
+
+        fn visit(&mut self, node: u32, k0: u32) -> Option<u32> {
+            let i = node as usize;
+            let last = self.last[i];
+            if last == k0 || k0 < self.lo[i] || k0 >= self.hi[i] {
+                return None;
+            }
+            self.last[i] = k0;
+            let period = if last == NEVER {
+                self.first[i] = k0;
+                if k0 == self.lo[i] || self.looped {
+                    return None;
+                }
+                k0 - self.lo[i] + self.origin[i]
+            } else {
+                k0 - last
+            };
+            self.max_period[i] = self.max_period[i].max(period);
+            self.keys.push((node, period));
+            Some(period)
+        }
+
+        fn finish(&mut self, inst: &Instance) -> Costs {
+            let horizon = inst.horizon as u32;
+            let n = inst.task_count;
+            if self.looped {
+                for i in 0..n {
+                    if self.last[i] != NEVER {
+                        let p = horizon - self.last[i] + self.first[i];
+                        self.max_period[i] = self.max_period[i].max(p);
+                        self.keys.push((i as u32, p));
+                    }
+                }
+            }
+            let mut j1 = 0.0f64;
+            for i in 0..n {
+                let mut worst = self.max_period[i];
+                if inst.cost.reading == Reading::WithTail {
+                    let end = horizon.min(self.hi[i]).saturating_sub(1);
+                    worst = worst.max(if self.last[i] == NEVER {
+                        end.saturating_sub(self.lo[i]) + self.origin[i]
+                    } else {
+                        end.saturating_sub(self.last[i])
+                    });
+                }
+                let t = inst.periods[i];
+                j1 = j1.max((worst as f64 * inst.step_seconds - t).max(0.0) / t);
+            }
+            // The counting sort by node, keeping step order, then counts per value.
+            let mut offsets = vec![0usize; n + 1];
+            for &(i, _) in &self.keys {
+                offsets[i as usize + 1] += 1;
+            }
+            for i in 0..n {
+                offsets[i + 1] += offsets[i];
+            }
+            let mut fill = offsets.clone();
+            let mut grouped = vec![0u32; self.keys.len()];
+            for &(i, p) in &self.keys {
+                grouped[fill[i as usize]] = p;
+                fill[i as usize] += 1;
+            }
+            let max_p = self.max_period.iter().copied().max().unwrap_or(0) as usize;
+            let mut stamp = vec![NEVER; max_p + 1];
+            let mut count = vec![0u32; max_p + 1];
+            let n_ln_n = |x: usize| {
+                let x = x as f64;
+                if x > 0.0 { x * x.ln() } else { 0.0 }
+            };
+            for i in 0..n {
+                let periods = &grouped[offsets[i]..offsets[i + 1]];
+                let len = periods.len();
+                if len < 2 {
+                    self.entropy[i] = 0.0;
+                    continue;
+                }
+                for &p in periods {
+                    let p = p as usize;
+                    if stamp[p] != i as u32 {
+                        stamp[p] = i as u32;
+                        count[p] = 0;
+                    }
+                    count[p] += 1;
+                }
+                let mut sum = 0.0;
+                for &p in periods {
+                    let p = p as usize;
+                    if stamp[p] == i as u32 {
+                        sum += n_ln_n(count[p] as usize);
+                        stamp[p] = NEVER;
+                    }
+                }
+                let total = n_ln_n(len);
+                self.entropy[i] = if sum == total {
+                    0.0
+                } else {
+                    ((total - sum) / len as f64).max(0.0)
+                };
+            }
+            let min_h = self.entropy.iter().copied().fold(f64::INFINITY, f64::min);
+            let min_h = if min_h.is_finite() { min_h } else { 0.0 };
+            Costs::combine(j1, min_h, inst.cost.weight)
+        }
+    }
+
+    /// An instance of `n` task nodes alone (the evaluator reads no edges).
+    fn nodes(n: usize, horizon: usize, periods: Vec<f64>, cost: CostSettings) -> Instance {
+        Instance {
+            name: "nodes".into(),
+            task_count: n,
+            labels: (0..n).map(|i| i.to_string()).collect(),
+            periods,
+            positions: vec![[0.0, 0.0]; n],
+            adjacency: Adjacency::from_edges(n, &[]),
+            step_seconds: 2.5,
+            horizon,
+            starts: vec![0],
+            cost,
+            state: None,
+            spans: None,
+            task_spans: None,
+        }
+    }
+
+    fn bits(c: &Costs) -> [u64; 4] {
+        [c.j1, c.j2, c.j, c.min_entropy].map(f64::to_bits)
+    }
+
+    /// Random instances: a cold start or a flown state, with or without task spans (empty
+    /// and past-the-horizon ones included), once or looped, both readings.
+    fn instance() -> impl Strategy<Value = Instance> {
+        (1usize..7, 1usize..80)
+            .prop_flat_map(|(n, k)| {
+                (
+                    Just((n, k)),
+                    proptest::collection::vec(1.0f64..200.0, n),
+                    (any::<bool>(), any::<bool>(), 0.0f64..1.2),
+                    proptest::option::of(proptest::collection::vec(
+                        proptest::option::of(0u32..50),
+                        n,
+                    )),
+                    proptest::option::of(proptest::collection::vec(
+                        (1usize..k + 3, 0usize..k + 3),
+                        n,
+                    )),
+                )
+            })
+            .prop_map(
+                |((n, k), periods, (looped, tail, weight), waiting, spans)| {
+                    let cost = CostSettings {
+                        weight,
+                        reading: if tail {
+                            Reading::WithTail
+                        } else {
+                            Reading::Paper
+                        },
+                        mode: if looped {
+                            HorizonMode::Loop
+                        } else {
+                            HorizonMode::Once
+                        },
+                    };
+                    let mut inst = nodes(n, k, periods, cost);
+                    inst.state = waiting.map(|waiting_steps| State {
+                        waiting_steps,
+                        previous: vec![None],
+                    });
+                    inst.task_spans = spans.map(|s| {
+                        s.into_iter()
+                            .map(|(first, last)| Span { first, last })
+                            .collect()
+                    });
+                    inst
+                },
+            )
+    }
+
+    /// Visits in non-decreasing step order, a node twice at one step now and then (two
+    /// UAVs on it), few distinct nodes so that periods repeat.
+    fn visits(n: usize, k: usize, seed: u64) -> Vec<(u32, u32)> {
+        let mut x = seed | 1;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut out = Vec::new();
+        for k0 in 0..k as u32 {
+            for _ in 0..next() % 4 {
+                out.push(((next() % n as u64) as u32, k0));
+            }
+        }
+        out
+    }
+
+    /// Feeds both evaluators `plans` one after the other through one warm [`Evaluator`]
+    /// and asserts the same periods, costs and entropies, bit for bit.
+    fn same_bits(inst: &Instance, e: &mut Evaluator, plans: &[Vec<(u32, u32)>]) {
+        for plan in plans {
+            e.reset_for(inst);
+            let mut old = Sorted::new(inst);
+            for &(v, k0) in plan {
+                assert_eq!(e.visit(v, k0), old.visit(v, k0), "visit of {v} at {k0}");
+            }
+            let costs = e.finish(inst);
+            assert_eq!(bits(&costs), bits(&old.finish(inst)));
+            let h: Vec<u64> = e.entropies().iter().map(|h| h.to_bits()).collect();
+            let want: Vec<u64> = old.entropy.iter().map(|h| h.to_bits()).collect();
+            assert_eq!(h, want);
+            // A second finish adds no second wrap period.
+            assert_eq!(bits(&e.finish(inst)), bits(&costs));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The per-node records and the stamped counts give the bits of the counting sort,
+        /// plan after plan on one warm evaluator (stale stamps and buffers of the last plan
+        /// must not leak into the next).
+        #[test]
+        fn records_match_the_counting_sort(inst in instance(), seeds in proptest::collection::vec(any::<u64>(), 1..4)) {
+            let plans: Vec<_> = seeds.iter().map(|&s| visits(inst.task_count, inst.horizon, s)).collect();
+            same_bits(&inst, &mut Evaluator::new(&inst), &plans);
+        }
+    }
+
+    /// The stamps wrap around after 2^32 nodes counted: the table, which still holds the
+    /// stamps of the plan before, is cleared then, and the entropies keep their bits. The
+    /// plan after is the one before with its nodes relabelled, so that the first stamp
+    /// after the wrap meets its own old values at another node.
+    #[test]
+    fn stamps_wrap_around() {
+        let inst = nodes(3, 60, vec![10.0, 20.0, 30.0], CostSettings::default());
+        let before = visits(3, 60, 7919);
+        let after: Vec<_> = before.iter().map(|&(v, k0)| ((v + 1) % 3, k0)).collect();
+        let mut e = Evaluator::new(&inst);
+        for &(v, k0) in &before {
+            e.visit(v, k0);
+        }
+        e.finish(&inst);
+        assert_eq!(e.stamp, 3, "every node has two periods or more");
+        e.stamp = u32::MAX - 1;
+        same_bits(&inst, &mut e, &[after]);
+        assert_eq!(e.stamp, 5, "the stamp wrapped around past 0");
+    }
+
+    /// A warm evaluator moved to an instance of fewer, then more nodes keeps no visit of
+    /// the last plan.
+    #[test]
+    fn reset_to_another_size_forgets_everything() {
+        let big = nodes(6, 40, vec![10.0; 6], CostSettings::default());
+        let small = nodes(2, 40, vec![10.0; 2], CostSettings::default());
+        let mut e = Evaluator::new(&big);
+        same_bits(&big, &mut e, &[visits(6, 40, 3)]);
+        same_bits(&small, &mut e, &[visits(2, 40, 5)]);
+        same_bits(&big, &mut e, &[visits(6, 40, 11), Vec::new()]);
+        assert_eq!(e.visits(5), 0);
+        assert_eq!(e.last_visit(5), None);
     }
 }
