@@ -3,6 +3,8 @@
 //! OMACO and classic ACO are two named [`ColonyConfig`]s; every combination of the parts
 //! runs, so an ablation is a loop over configurations.
 
+use std::sync::{Mutex, MutexGuard, PoisonError, RwLock};
+
 use omaco_graph::Arc;
 use omaco_model::{Costs, Pheromone, Plan, Problem, SolverTable};
 use rayon::prelude::*;
@@ -279,6 +281,20 @@ struct Slot {
     costs: Costs,
 }
 
+/// A slot behind its lock: the ants of an iteration share the run (`&self`), each locks
+/// its own slot (uncontended: about 20 instructions a construction); the sequential parts
+/// reach the slots through `&mut` without locking.
+type AntSlot = Mutex<Slot>;
+
+fn slot_mut(slot: &mut AntSlot) -> &mut Slot {
+    // A poisoned slot only follows a panic in a construction, which reaches the caller.
+    slot.get_mut().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn lock(slot: &AntSlot) -> MutexGuard<'_, Slot> {
+    slot.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
 /// Orders results: plans whose construction neither forced a move nor left a task node
 /// unvisited (either may break a constraint) first, then lower J, then lower J1;
 /// infinities compare equal among themselves.
@@ -316,11 +332,37 @@ impl Planner for Colony {
     ) -> Result<Outcome, Error> {
         let mut run = ColonyRun::new(self, problem, seed)?;
         let total = self.config.params.iterations;
-        for it in 0..total {
-            let best_j = run.iterate();
-            observer.on_iteration(it + 1, total, best_j);
+        let ants = run.slots.len();
+        let threads = rayon::current_num_threads().min(ants);
+        if threads <= 1 {
+            for it in 0..total {
+                let best_j = run.iterate();
+                observer.on_iteration(it + 1, total, best_j);
+            }
+            return Ok(run.finish());
         }
-        Ok(run.finish())
+        // One crew for the whole run rather than a fork-join per iteration (`crew.rs`):
+        // the ants of an iteration read the run under a shared lock; the sequential parts
+        // take it alone, between rounds, on this thread (the observer is not `Send`).
+        let run = RwLock::new(run);
+        let write = || run.write().unwrap_or_else(PoisonError::into_inner);
+        let work = |z| {
+            run.read()
+                .unwrap_or_else(PoisonError::into_inner)
+                .construct(z)
+        };
+        crate::crew::with_crew(threads, ants, work, |crew| {
+            for it in 0..total {
+                write().refresh_weights();
+                crew.run();
+                let best_j = write().rank_and_deposit();
+                observer.on_iteration(it + 1, total, best_j);
+            }
+        });
+        Ok(run
+            .into_inner()
+            .unwrap_or_else(PoisonError::into_inner)
+            .finish())
     }
 }
 
@@ -341,7 +383,7 @@ pub struct ColonyRun<'p> {
     tau_alpha: Vec<f64>,
     weights: Vec<f64>,
     r_offset: Vec<f64>,
-    slots: Vec<Slot>,
+    slots: Vec<AntSlot>,
     stamp: Vec<u64>,
     best: Option<(Costs, BuildStats)>,
     /// The builder of the best construction so far, swapped out of its slot (its paths
@@ -399,9 +441,11 @@ impl<'p> ColonyRun<'p> {
             builder
         };
         let slots = (0..p.ants)
-            .map(|_| Slot {
-                builder: deferred(),
-                costs: Costs::combine(0.0, 0.0, 1.0),
+            .map(|_| {
+                Mutex::new(Slot {
+                    builder: deferred(),
+                    costs: Costs::combine(0.0, 0.0, 1.0),
+                })
             })
             .collect();
         Ok(ColonyRun {
@@ -448,8 +492,8 @@ impl<'p> ColonyRun<'p> {
         }
     }
 
-    /// Builds ant `z` of the current iteration alone (for benchmarks).
-    pub fn construct_one(&mut self, z: usize) -> Costs {
+    /// Ant `z` of the current iteration (its own random stream) with `slot`'s builder.
+    fn build(&self, z: usize, slot: &mut Slot) -> Costs {
         let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
         let mut pol = ColonyPolicy::new(
             &self.weights,
@@ -458,42 +502,51 @@ impl<'p> ColonyRun<'p> {
             self.layers,
             self.config.greedy,
         );
+        slot.costs = slot
+            .builder
+            .build(self.problem, &mut pol, self.config.exclusion, &mut rng);
+        slot.costs
+    }
+
+    /// Ant `z` of the current iteration in its slot, through the slot's lock: the ants
+    /// of an iteration share `&self`.
+    fn construct(&self, z: usize) {
+        self.build(z, &mut lock(&self.slots[z]));
+    }
+
+    /// Builds ant `z` of the current iteration alone (for benchmarks).
+    pub fn construct_one(&mut self, z: usize) -> Costs {
         // Slot z's warm builder, as in an iteration: this measures one construction alone.
         let n = self.slots.len();
-        let slot = &mut self.slots[z % n];
-        slot.builder
-            .build(self.problem, &mut pol, self.config.exclusion, &mut rng)
+        self.build(z, &mut lock(&self.slots[z % n]))
     }
 
     /// The warm builder of slot `z` (the plan and counts of its last construction).
     pub fn builder(&mut self, z: usize) -> &Builder {
         let n = self.slots.len();
-        let builder = &mut self.slots[z % n].builder;
+        let builder = &mut slot_mut(&mut self.slots[z % n]).builder;
         builder.write_paths(self.problem);
         builder
     }
 
-    /// One iteration: Z ants in parallel, then ranking, evaporation (20) and deposit (21)
-    /// in ant order. Returns the best J so far.
+    /// One iteration: Z ants in parallel (a rayon fork-join), then ranking, evaporation
+    /// (20) and deposit (21) in ant order. Returns the best J so far.
     pub fn iterate(&mut self) -> f64 {
         self.refresh_weights();
-        let (problem, seed, it) = (self.problem, self.seed, self.iteration as u64);
-        let exclusion = self.config.exclusion;
-        let policy = ColonyPolicy::new(
-            &self.weights,
-            &self.r_offset,
-            self.arcs,
-            self.layers,
-            self.config.greedy,
-        );
-        self.slots.par_iter_mut().enumerate().for_each(|(z, slot)| {
-            let mut rng = rng::stream(seed, it, z as u64);
-            let mut pol = ColonyPolicy { ..policy };
-            slot.costs = slot.builder.build(problem, &mut pol, exclusion, &mut rng);
-        });
+        let run = &*self;
+        (0..self.slots.len())
+            .into_par_iter()
+            .for_each(|z| run.construct(z));
+        self.rank_and_deposit()
+    }
+
+    /// The sequential end of an iteration whose ants are built: ranking, evaporation
+    /// (20) and deposit (21). Returns the best J so far.
+    fn rank_and_deposit(&mut self) -> f64 {
         // Sequential, in ant order: the result never depends on the thread count.
         let mut winner = None;
-        for (z, slot) in self.slots.iter().enumerate() {
+        for (z, slot) in self.slots.iter_mut().enumerate() {
+            let slot = slot_mut(slot);
             let s = slot.builder.stats();
             self.history.forced_total += s.forced;
             self.history.constructions += 1;
@@ -511,7 +564,10 @@ impl<'p> ColonyRun<'p> {
         if let Some(z) = winner {
             // The new best keeps its builder (no copy of its plan: K · M positions); the
             // slot flies its next ant with the old best's buffers.
-            std::mem::swap(&mut self.slots[z].builder, &mut self.best_builder);
+            std::mem::swap(
+                &mut slot_mut(&mut self.slots[z]).builder,
+                &mut self.best_builder,
+            );
         }
         let best_j = self.best.as_ref().map_or(f64::INFINITY, |b| b.0.j);
         self.history.best_per_iteration.push(best_j);
@@ -526,7 +582,8 @@ impl<'p> ColonyRun<'p> {
             *t = (*t * (1.0 - p.rho)).max(TAU_FLOOR);
         }
         let (layers, edges) = (self.layers, self.edges);
-        for (z, slot) in self.slots.iter().enumerate() {
+        for (z, slot) in self.slots.iter_mut().enumerate() {
+            let slot = slot_mut(slot);
             let flown = slot.builder.flown();
             let total: f64 = flown.iter().sum();
             let amount = |l: usize| match self.config.deposit {

@@ -16,6 +16,7 @@
 
 pub mod budget;
 pub mod colony;
+mod crew;
 mod home;
 pub mod planners;
 pub mod replan;
