@@ -8,9 +8,11 @@
 //! yielding, then parking, so a quiet machine wakes them in well under a microsecond and
 //! an oversubscribed one does not lose a core to them.
 //!
-//! Nobody waits for a participant that has not started: the tasks of a round are claimed
-//! from one counter, the lead (the calling thread) claims as well, and the lead waits only
-//! for tasks already claimed, whose claimers are running them. A worker that never gets a
+//! Nobody waits for a participant that has not started: the tasks of a round are cut
+//! into one chunk per participant, each claimed from its own counter, first by its owner
+//! and then by anybody who has finished their own (so a slot's buffers mostly stay in one
+//! core's cache from round to round); the lead (the calling thread) claims as well, and
+//! it waits only for tasks already claimed, whose claimers are running them. A worker that never gets a
 //! thread (a busy pool, a nested parallel loop) just leaves all the tasks to the others.
 //! That is why the workers may be rayon jobs of the current pool (no threads spawned, the
 //! pool's size respected), which a barrier of all participants could not be: rayon does
@@ -33,12 +35,37 @@ const SPIN_FOR: Duration = Duration::from_micros(50);
 /// work meanwhile, and a quiet one answers a yield at once.
 const YIELD_UNTIL: Duration = Duration::from_micros(250);
 
+/// One participant's share of a round's tasks, `begin..end`, on a cache line of its own.
+#[derive(Debug)]
+#[repr(align(128))]
+struct Chunk {
+    begin: usize,
+    end: usize,
+    /// The next task to claim; `end` or more when none is left (claims that fail push it
+    /// further, and opening a round sets it to `begin`).
+    next: AtomicUsize,
+}
+
+impl Chunk {
+    fn open(&self) -> bool {
+        self.next.load(Ordering::Acquire) < self.end
+    }
+
+    fn claim(&self) -> Option<usize> {
+        // A load first, so that waiting and late participants do not write the counter.
+        if !self.open() {
+            return None;
+        }
+        let z = self.next.fetch_add(1, Ordering::AcqRel);
+        (z < self.end).then_some(z)
+    }
+}
+
 /// What the lead and the workers share.
 struct Shared {
     tasks: usize,
-    /// The next task to claim; `tasks` or more when none is left (claims that fail push
-    /// it further, and opening a round sets it to 0).
-    next: AtomicUsize,
+    /// Participant `i`'s chunk is `chunks[i]` (the lead's is 0, and the largest).
+    chunks: Vec<Chunk>,
     /// Tasks finished over all rounds.
     done: AtomicUsize,
     stop: AtomicBool,
@@ -50,13 +77,18 @@ struct Shared {
 }
 
 impl Shared {
-    fn claim(&self) -> Option<usize> {
-        // A load first, so that waiting and late workers do not write the counter.
-        if self.next.load(Ordering::Acquire) >= self.tasks {
-            return None;
+    /// A task for participant `i`: from its own chunk, then from the others'.
+    fn claim(&self, i: usize) -> Option<usize> {
+        let n = self.chunks.len();
+        (0..n).find_map(|k| self.chunks[(i + k) % n].claim())
+    }
+
+    /// Runs tasks until none is left to claim.
+    fn run_tasks(&self, i: usize, work: impl Fn(usize)) {
+        while let Some(z) = self.claim(i) {
+            work(z);
+            self.done.fetch_add(1, Ordering::AcqRel);
         }
-        let z = self.next.fetch_add(1, Ordering::AcqRel);
-        (z < self.tasks).then_some(z)
     }
 
     fn wake_workers(&self) {
@@ -118,12 +150,11 @@ impl<W: Fn(usize) + Sync> Rounds<'_, W> {
         let s = self.shared;
         self.rounds += 1;
         let target = self.rounds * s.tasks;
-        s.next.store(0, Ordering::Release);
-        s.wake_workers();
-        while let Some(z) = s.claim() {
-            (self.work)(z);
-            s.done.fetch_add(1, Ordering::AcqRel);
+        for c in &s.chunks {
+            c.next.store(c.begin, Ordering::Release);
         }
+        s.wake_workers();
+        s.run_tasks(0, self.work);
         wait_until(|| s.done.load(Ordering::Acquire) >= target || s.failed.load(Ordering::Acquire));
         assert!(
             !s.failed.load(Ordering::Acquire),
@@ -143,28 +174,25 @@ impl Drop for StopOnDrop<'_> {
     }
 }
 
-fn worker<W: Fn(usize) + Sync>(shared: &Shared, work: &W) {
+fn worker<W: Fn(usize) + Sync>(shared: &Shared, i: usize, work: &W) {
     shared
         .workers
         .lock()
         .unwrap_or_else(PoisonError::into_inner)
         .push(thread::current());
     loop {
-        wait_until(|| {
-            shared.stop.load(Ordering::Acquire)
-                || shared.next.load(Ordering::Acquire) < shared.tasks
-        });
+        // Every chunk is opened before the lead works: its own tells that a round began.
+        wait_until(|| shared.stop.load(Ordering::Acquire) || shared.chunks[i].open());
         if shared.stop.load(Ordering::Acquire) {
             return;
         }
-        while let Some(z) = shared.claim() {
+        shared.run_tasks(i, |z| {
             if let Err(panic) = catch_unwind(AssertUnwindSafe(|| work(z))) {
                 shared.failed.store(true, Ordering::Release);
                 shared.lead.unpark();
                 resume_unwind(panic);
             }
-            shared.done.fetch_add(1, Ordering::AcqRel);
-        }
+        });
         // Every task this worker claimed is done: the lead may be parked waiting for them.
         shared.lead.unpark();
     }
@@ -182,9 +210,18 @@ pub(crate) fn with_crew<W, R>(
 where
     W: Fn(usize) + Sync,
 {
+    let threads = threads.clamp(1, tasks.max(1));
+    // Participant i gets tasks ceil(i n / t)..ceil((i + 1) n / t): the lead the most.
+    let bound = |i: usize| (i * tasks).div_ceil(threads);
     let shared = Shared {
         tasks,
-        next: AtomicUsize::new(tasks),
+        chunks: (0..threads)
+            .map(|i| Chunk {
+                begin: bound(i),
+                end: bound(i + 1),
+                next: AtomicUsize::new(bound(i + 1)),
+            })
+            .collect(),
         done: AtomicUsize::new(0),
         stop: AtomicBool::new(false),
         failed: AtomicBool::new(false),
@@ -196,13 +233,14 @@ where
         work: &work,
         rounds: 0,
     };
-    if threads <= 1 || tasks <= 1 {
+    if threads == 1 {
         return lead(&mut rounds);
     }
     rayon::in_place_scope(|scope| {
         let _stop = StopOnDrop(&shared);
-        for _ in 1..threads.min(tasks) {
-            scope.spawn(|_| worker(&shared, &work));
+        for i in 1..threads {
+            let (shared, work) = (&shared, &work);
+            scope.spawn(move |_| worker(shared, i, work));
         }
         lead(&mut rounds)
     })
