@@ -1,19 +1,20 @@
 //! A crew of threads kept for a whole colony run, so that an iteration costs no fork-join.
 //!
 //! A colony iteration is Z independent ants (about 10 µs each on a Table 1 run) between
-//! two short sequential parts. A rayon fork-join per iteration lost about a third of a
-//! second thread: the idle worker fell asleep between iterations, and waking it (a futex
-//! and a scheduler round trip, slow in a VM) took the time of several ants. Here the
-//! workers are spawned once per run and wait between rounds by spinning briefly, then
-//! yielding, then parking, so a quiet machine wakes them in well under a microsecond and
-//! an oversubscribed one does not lose a core to them.
+//! two short sequential parts. A rayon fork-join per iteration gave 1.3-1.5x on two
+//! threads where 8 + 7 ants allow about 1.85x (a split, a steal and a latch per
+//! iteration, the ants' buffers moving between cores). Here the workers start once per
+//! run and wait between rounds by spinning briefly, then yielding, then parking, so a
+//! busy run never sleeps between rounds and an oversubscribed machine does not lose a
+//! core to them.
 //!
 //! Nobody waits for a participant that has not started: the tasks of a round are cut
 //! into one chunk per participant, each claimed from its own counter, first by its owner
 //! and then by anybody who has finished their own (so a slot's buffers mostly stay in one
 //! core's cache from round to round); the lead (the calling thread) claims as well, and
-//! it waits only for tasks already claimed, whose claimers are running them. A worker that never gets a
-//! thread (a busy pool, a nested parallel loop) just leaves all the tasks to the others.
+//! it waits only for tasks already claimed, whose claimers are running them. A worker
+//! that never gets a thread (a busy pool, a nested parallel loop) just leaves its chunk
+//! to the others.
 //! That is why the workers may be rayon jobs of the current pool (no threads spawned, the
 //! pool's size respected), which a barrier of all participants could not be: rayon does
 //! not promise that spawned jobs run at the same time.
