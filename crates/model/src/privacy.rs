@@ -71,10 +71,12 @@ pub enum Estimate {
 
 impl Estimate {
     /// (numerator, denominator) of the chance.
-    fn fraction(self, free: usize, samples: usize) -> (u128, u128) {
+    fn fraction(self, free: usize, samples: usize) -> (u64, u64) {
+        // Counts of steps (at most K, far below 2^63): the + 2 cannot wrap.
+        let (free, samples) = (free as u64, samples as u64);
         match self {
-            Estimate::PlugIn => (free as u128, samples as u128),
-            Estimate::Laplace => (free as u128 + 1, samples as u128 + 2),
+            Estimate::PlugIn => (free, samples),
+            Estimate::Laplace => (free + 1, samples + 2),
         }
     }
 
@@ -797,7 +799,9 @@ fn free(v: &[usize], s: usize, tau: usize) -> bool {
 fn better(est: Estimate, free: usize, fit: usize, best_free: usize, best_fit: usize) -> bool {
     let (a, b) = est.fraction(free, fit);
     let (c, d) = est.fraction(best_free, best_fit);
-    let (l, r) = (a * d, c * b);
+    // Exact: a 64 × 64-bit product widened, one multiplication each (this is the inner
+    // step of `scan_dense`, once per delay of every node).
+    let (l, r) = (u128::from(a) * u128::from(d), u128::from(c) * u128::from(b));
     l > r || (l == r && fit > best_fit)
 }
 
@@ -1121,23 +1125,25 @@ fn measured(
 /// free[d], d in 0..=half: the first-half departures whose window at delay d is free (and
 /// ends before `half`), by a difference array over each (departure, later gap) pair.
 fn walk(first_deps: &[usize], item: &NodeTau, half: usize) -> Vec<usize> {
-    let mut diff = vec![0isize; half + 2];
+    // The differences and then their running sums in one array: a running sum counts the
+    // pairs that cover d, never below 0, so the wrapping arithmetic of the differences
+    // leaves it exact.
+    let mut free = vec![0usize; half + 2];
     // Gaps are in step order; a gap's first window start is one past its visit.
     for &a in first_deps {
         let from = item.gaps.partition_point(|g| g.0 <= a);
         for &(lo, hi) in &item.gaps[from..] {
-            diff[lo - a] += 1;
-            diff[hi + 1 - a] -= 1;
+            free[lo - a] = free[lo - a].wrapping_add(1);
+            free[hi + 1 - a] = free[hi + 1 - a].wrapping_sub(1);
         }
     }
-    let mut running = 0isize;
-    diff.iter()
-        .take(half + 1)
-        .map(|&dd| {
-            running += dd;
-            running.max(0) as usize
-        })
-        .collect()
+    free.truncate(half + 1);
+    let mut running = 0usize;
+    for f in &mut free {
+        running = running.wrapping_add(*f);
+        *f = running;
+    }
+    free
 }
 
 /// The best (free, fit, d) of one node from dense counts: d = 1, 2, ... while some
