@@ -95,20 +95,29 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     let outcome = outcome.map_err(|e| errors::solver(e, from))?;
 
     let instance = &problem.instance;
-    let file = PlanFile::new(
-        instance,
-        &outcome.plan,
-        PlannerInfo {
-            name: planner.name().to_string(),
-            seed,
-            params: planner.params(),
-        },
-        outcome.history.forced_in_plan,
-    )
-    .with_history(RunHistory::new(
-        &outcome.history.best_per_iteration,
-        outcome.history.best_iteration,
-    ));
+    // Measured once, for the file and the summary; in the pool, so that `--threads`
+    // bounds the metrics' threads too (privacy attacks nodes in parallel).
+    let (file, eval, report) = common::install(pool.as_ref(), || {
+        let eval = omaco_model::evaluate(instance, &outcome.plan);
+        let report = omaco_model::check(instance, &outcome.plan);
+        let file = PlanFile::measured(
+            instance,
+            &outcome.plan,
+            PlannerInfo {
+                name: planner.name().to_string(),
+                seed,
+                params: planner.params(),
+            },
+            outcome.history.forced_in_plan,
+            &eval,
+            &report,
+        )
+        .with_history(RunHistory::new(
+            &outcome.history.best_per_iteration,
+            outcome.history.best_iteration,
+        ));
+        (file, eval, report)
+    });
     timings.lap("plan metrics");
     file.write(&out).map_err(|e| match e {
         omaco_model::planfile::PlanFileError::Io { source, .. } => errors::write(&out, &source),
@@ -117,11 +126,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
     timings.lap("plan file");
 
     let m = &file.metrics;
-    let eval = omaco_model::evaluate(instance, &outcome.plan);
     let worst = eval.worst_node(instance);
     let ws = &eval.per_node[worst];
-    let feasibility =
-        omaco_model::Feasibility::of(&omaco_model::check(instance, &outcome.plan), &eval);
+    let feasibility = omaco_model::Feasibility::of(&report, &eval);
     timings.lap("summary metrics");
     let mut s = String::new();
     // The verdict leads: J1 = 0 of a plan that never visits a node must not read as good.

@@ -319,7 +319,21 @@ impl PlanFile {
     ) -> Self {
         let eval = evaluate(instance, plan);
         let report = check(instance, plan);
-        let mut metrics = Metrics::new(&eval, &report, forced_moves);
+        Self::measured(instance, plan, planner, forced_moves, &eval, &report)
+    }
+
+    /// [`PlanFile::new`] with the model's evaluation and checker report of `plan` made
+    /// already (`evaluate(instance, plan)`, `check(instance, plan)`), for a caller that
+    /// needs them too: on a long plan each is seconds.
+    pub fn measured(
+        instance: &Instance,
+        plan: &Plan,
+        planner: PlannerInfo,
+        forced_moves: usize,
+        eval: &Evaluation,
+        report: &Report,
+    ) -> Self {
+        let mut metrics = Metrics::new(eval, report, forced_moves);
         metrics.idleness = serde_json::to_value(crate::idleness::idleness(instance, plan)).ok();
         metrics.privacy = serde_json::to_value(crate::privacy::privacy(
             instance,
@@ -987,16 +1001,122 @@ impl PlanFile {
     }
 
     pub fn to_json_string(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a plan file always serialises")
+        let mut out = Vec::new();
+        self.write_json(&mut out)
+            .expect("a plan file always serialises");
+        // serde_json writes UTF-8 only.
+        String::from_utf8(out).expect("JSON is UTF-8")
+    }
+
+    /// The file's text, as [`PlanFile::to_json_string`] makes it, into `w`.
+    fn write_json<W: Write>(&self, w: W) -> std::io::Result<()> {
+        let mut ser = serde_json::Serializer::with_formatter(w, Pretty::default());
+        self.serialize(&mut ser).map_err(std::io::Error::other)
     }
 
     /// Writes atomically: a temporary file beside `path`, then a rename, so that a failed
-    /// or killed write never leaves a partial plan.
+    /// or killed write never leaves a partial plan. The text is streamed into the file,
+    /// never held whole: a plan of 10⁷ positions is hundreds of megabytes.
     pub fn write(&self, path: &Path) -> Result<(), PlanFileError> {
-        write_atomic(path, self.to_json_string().as_bytes()).map_err(|source| PlanFileError::Io {
+        write_atomic_with(path, |f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+            self.write_json(&mut w)?;
+            w.flush()
+        })
+        .map_err(|source| PlanFileError::Io {
             path: path.display().to_string(),
             source,
         })
+    }
+}
+
+/// serde_json's pretty layout (`to_string_pretty`: two spaces, `": "`) byte for byte,
+/// with each line break and its indentation written as one slice: most lines of a plan
+/// file are one position of a path, and serde_json's `PrettyFormatter` writes their
+/// indentation two bytes at a time.
+#[derive(Debug, Default)]
+struct Pretty {
+    depth: usize,
+    has_value: bool,
+    /// "\n" and then at least 2 × `depth` spaces.
+    line: Vec<u8>,
+}
+
+impl Pretty {
+    fn new_line<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        let len = 1 + 2 * self.depth;
+        if self.line.len() < len {
+            self.line.resize(len.max(1), b' ');
+            self.line[0] = b'\n';
+        }
+        w.write_all(&self.line[..len])
+    }
+
+    fn next<W: ?Sized + Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+        if !first {
+            w.write_all(b",")?;
+        }
+        self.new_line(w)
+    }
+
+    fn close<W: ?Sized + Write>(&mut self, w: &mut W, bracket: &[u8]) -> std::io::Result<()> {
+        self.depth -= 1;
+        if self.has_value {
+            self.new_line(w)?;
+        }
+        w.write_all(bracket)
+    }
+}
+
+impl serde_json::ser::Formatter for Pretty {
+    fn begin_array<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        w.write_all(b"[")
+    }
+
+    fn end_array<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.close(w, b"]")
+    }
+
+    fn begin_array_value<W: ?Sized + Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.next(w, first)
+    }
+
+    fn end_array_value<W: ?Sized + Write>(&mut self, _w: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
+    }
+
+    fn begin_object<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        w.write_all(b"{")
+    }
+
+    fn end_object<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.close(w, b"}")
+    }
+
+    fn begin_object_key<W: ?Sized + Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.next(w, first)
+    }
+
+    fn begin_object_value<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
+    }
+
+    fn end_object_value<W: ?Sized + Write>(&mut self, _w: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
     }
 }
 
@@ -1148,6 +1268,15 @@ pub const MAX_PLAN_BYTES: u64 = 256 * 1024 * 1024;
 /// O_NOFOLLOW, so a file or link planted at its name is never opened, truncated or followed;
 /// it is named [`temp_prefix`]`N.tmp`, so that a signal handler can find and remove it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `fill` writes into the temporary file (all of it before the
+/// file is synced and renamed; on any error the temporary file is removed).
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -1175,7 +1304,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         }
     };
     let result = (|| {
-        f.write_all(bytes)?;
+        fill(&mut f)?;
         f.sync_all()?;
         drop(f);
         std::fs::rename(&tmp, path)
@@ -1417,5 +1546,39 @@ mod tests {
         let target = dir.path().join("p".repeat(250));
         write_atomic(&target, b"ok").unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"ok");
+    }
+    #[test]
+    fn the_layout_is_serde_jsons_pretty_one_byte_for_byte() {
+        // Empty arrays and objects, nested ones, params and the privacy and idleness values
+        // (maps of arrays of maps), a history with nulls: every turn of the layout.
+        let mut f = tiny_file().with_history(RunHistory::new(&[f64::INFINITY, 2.0], 2));
+        f.planner
+            .params
+            .insert("empty".into(), Value::Object(Map::new()));
+        f.planner
+            .params
+            .insert("list".into(), serde_json::json!([[], [1, [2]], {}]));
+        let ours = f.to_json_string();
+        assert_eq!(ours, serde_json::to_string_pretty(&f).unwrap());
+        assert!(
+            ours.contains("\"empty\": {}") && ours.contains("[]"),
+            "{ours}"
+        );
+        // The file written is that text, and nothing is left beside it.
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("plan.json");
+        f.write(&target).unwrap();
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), ours);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_measured_file_is_the_new_one() {
+        let f = tiny_file();
+        let instance = f.instance("t").unwrap();
+        let plan = f.plan();
+        let (eval, report) = (evaluate(&instance, &plan), check(&instance, &plan));
+        let g = PlanFile::measured(&instance, &plan, f.planner.clone(), 0, &eval, &report);
+        assert_eq!(g, f);
     }
 }
