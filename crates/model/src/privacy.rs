@@ -1029,7 +1029,11 @@ fn node_attacks(
         for (t, item) in todo.iter().enumerate() {
             let node_best = match item.count {
                 Count::Events => scan_events(&first_deps, item, half, est),
-                Count::Walk | Count::Fft => {
+                Count::Walk => {
+                    let diffs = walk_diffs(&first_deps, item, half);
+                    scan_walk(&first_deps, &diffs, item.tau, half, est)
+                }
+                Count::Fft => {
                     let free = dense[t]
                         .take()
                         .unwrap_or_else(|| walk(&first_deps, item, half));
@@ -1125,18 +1129,7 @@ fn measured(
 /// free[d], d in 0..=half: the first-half departures whose window at delay d is free (and
 /// ends before `half`), by a difference array over each (departure, later gap) pair.
 fn walk(first_deps: &[usize], item: &NodeTau, half: usize) -> Vec<usize> {
-    // The differences and then their running sums in one array: a running sum counts the
-    // pairs that cover d, never below 0, so the wrapping arithmetic of the differences
-    // leaves it exact.
-    let mut free = vec![0usize; half + 2];
-    // Gaps are in step order; a gap's first window start is one past its visit.
-    for &a in first_deps {
-        let from = item.gaps.partition_point(|g| g.0 <= a);
-        for &(lo, hi) in &item.gaps[from..] {
-            free[lo - a] = free[lo - a].wrapping_add(1);
-            free[hi + 1 - a] = free[hi + 1 - a].wrapping_sub(1);
-        }
-    }
+    let mut free = walk_diffs(first_deps, item, half);
     free.truncate(half + 1);
     let mut running = 0usize;
     for f in &mut free {
@@ -1144,6 +1137,69 @@ fn walk(first_deps: &[usize], item: &NodeTau, half: usize) -> Vec<usize> {
         *f = running;
     }
     free
+}
+
+/// The difference array of [`walk`]'s counts (half + 2 entries): free[d] is the sum of
+/// entries 0..=d. A running sum counts the pairs that cover d, never below 0, so the
+/// wrapping arithmetic of the differences leaves it exact.
+fn walk_diffs(first_deps: &[usize], item: &NodeTau, half: usize) -> Vec<usize> {
+    let mut diff = vec![0usize; half + 2];
+    // Gaps are in step order; a gap's first window start is one past its visit.
+    for &a in first_deps {
+        let from = item.gaps.partition_point(|g| g.0 <= a);
+        for &(lo, hi) in &item.gaps[from..] {
+            diff[lo - a] = diff[lo - a].wrapping_add(1);
+            diff[hi + 1 - a] = diff[hi + 1 - a].wrapping_sub(1);
+        }
+    }
+    diff
+}
+
+/// [`scan_dense`] of [`walk`]'s counts, read from their differences `diff`: only the
+/// delays at which the count or the fit changes are compared (elsewhere the record is the
+/// one before, which cannot beat the best, as in `scan_events`); the runs of zero
+/// differences between them are skipped eight at a time.
+fn scan_walk(
+    first_deps: &[usize],
+    diff: &[usize],
+    tau: usize,
+    half: usize,
+    est: Estimate,
+) -> Option<(usize, usize, usize)> {
+    let mut node_best: Option<(usize, usize, usize)> = None;
+    let mut fit = first_deps.len();
+    let mut running = diff[0];
+    let mut d = 1;
+    while d <= half {
+        running = running.wrapping_add(diff[d]);
+        // Departures a with a + d + tau - 1 <= half - 1.
+        let Some(limit) = half.checked_sub(tau + d) else {
+            break;
+        };
+        while fit > 0 && first_deps[fit - 1] > limit {
+            fit -= 1;
+        }
+        if fit == 0 {
+            break;
+        }
+        if node_best.is_none_or(|(bf, bt, _)| better(est, running, fit, bf, bt)) {
+            node_best = Some((running, fit, d));
+        }
+        // The next change: the fit drops once a + d + tau - 1 passes half - 1 for the
+        // last departure that fits, at d = limit - a + 1 past this one.
+        let fit_change = d + (limit - first_deps[fit - 1]) + 1;
+        let end = fit_change.min(half + 1);
+        let mut next = d + 1;
+        while next + 8 <= end && diff[next..next + 8].iter().fold(0, |x, &y| x | y) == 0 {
+            next += 8;
+        }
+        while next < end && diff[next] == 0 {
+            next += 1;
+        }
+        // Delays skipped had no difference: the running sum is unchanged.
+        d = next;
+    }
+    node_best
 }
 
 /// The best (free, fit, d) of one node from dense counts: d = 1, 2, ... while some
@@ -1158,6 +1214,10 @@ fn scan_dense(
     let mut node_best: Option<(usize, usize, usize)> = None;
     // The departures that fit only shrink as d grows: a pointer, not a search.
     let mut fit = first_deps.len();
+    // The record of the delay before: where it repeats (most delays: the counts change
+    // only at the ends of the pairs' intervals), it cannot be better than the best, which
+    // it either is or did not beat (as in `scan_events`), and the comparison is skipped.
+    let mut last = (usize::MAX, 0);
     for (d, &free_count) in free.iter().enumerate().take(half + 1).skip(1) {
         // Departures a with a + d + tau - 1 <= half - 1.
         let Some(limit) = half.checked_sub(tau + d) else {
@@ -1169,6 +1229,10 @@ fn scan_dense(
         if fit == 0 {
             break;
         }
+        if (free_count, fit) == last {
+            continue;
+        }
+        last = (free_count, fit);
         if node_best.is_none_or(|(bf, bt, _)| better(est, free_count, fit, bf, bt)) {
             node_best = Some((free_count, fit, d));
         }
@@ -1837,6 +1901,39 @@ mod tests {
                 ] {
                     let got = intruders(&inst, &visits, k, &fractions, est, how);
                     assert_eq!(got, want, "case {case} {how:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_walk_skips_to_the_same_attack_on_long_sparse_plans() {
+        // Long runs of delays without a change (what `scan_walk` skips eight at a time),
+        // against the other two ways of counting.
+        let mut seed = 99u64;
+        for case in 0..40 {
+            let k = 2_000 + (lcg(&mut seed) % 6_000) as usize;
+            let m = 1 + case % 3;
+            let paths: Vec<Vec<u32>> = (0..m)
+                .map(|_| {
+                    (0..k)
+                        .map(|_| match lcg(&mut seed) % 97 {
+                            0 => 0,
+                            1 => 1,
+                            2 => 2,
+                            _ => 3,
+                        })
+                        .collect()
+                })
+                .collect();
+            let inst = line(k, vec![20.0, 100.0 + case as f64, 400.0], vec![0; m]);
+            let visits = visit_steps(3, &Plan::new(paths), k);
+            let fractions = [0.1, 0.25, 0.5, 1.0];
+            for est in [Estimate::Laplace, Estimate::PlugIn] {
+                let walk = intruders(&inst, &visits, k, &fractions, est, Some(Count::Walk));
+                for how in [Count::Events, Count::Fft] {
+                    let other = intruders(&inst, &visits, k, &fractions, est, Some(how));
+                    assert_eq!(walk, other, "case {case} {how:?}");
                 }
             }
         }
