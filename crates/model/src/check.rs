@@ -291,6 +291,8 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
     let mut moves: Vec<((u32, u32), usize)> = Vec::with_capacity(m_count);
     let mut covered = vec![false; instance.task_count];
     for k0 in 0..k {
+        // Two UAVs on one node at this step (a collision, or the common base).
+        let mut shared = false;
         for (m, p) in plan.paths.iter().enumerate() {
             let Some(v) = at(m, p, k0) else { continue };
             // A visit outside the node's span is none (`Instance::task_span`).
@@ -299,6 +301,7 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
                 covered[v as usize] |= (lo..hi).contains(&k0);
             }
             if stamp[v as usize] == k0 as u32 {
+                shared = true;
                 let other = who[v as usize];
                 // A continued plan's step 1 is flown positions: no common base there.
                 // In a loop, step 1 is also an arrival (from the last lap): no base.
@@ -327,6 +330,19 @@ pub fn check(instance: &Instance, plan: &Plan) -> Report {
             (Some(a), Some(b)) if a != b => Some((a, b)),
             _ => None,
         };
+        if !shared {
+            // One UAV a node at this step: the only one that can fly b -> a against a move
+            // a -> b is the one at b, `who[b]`. No sort; the same swaps in the same order.
+            for (m, p) in plan.paths.iter().enumerate() {
+                let Some((a, b)) = mv(m, p) else { continue };
+                let o = who[b as usize];
+                if a < b && stamp[b as usize] == k0 as u32 && mv(o, &plan.paths[o]) == Some((b, a))
+                {
+                    r.add_swaps(k0 + 1, m, [a, b], std::iter::once(o));
+                }
+            }
+            continue;
+        }
         moves.clear();
         moves.extend(
             plan.paths
