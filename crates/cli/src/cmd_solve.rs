@@ -240,11 +240,16 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
             let _ = write!(std::io::stderr(), "{}", timings.report());
         }
     }
-    Ok(if feasibility.is_feasible() {
+    let code = if feasibility.is_feasible() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(INFEASIBLE_PLAN)
-    })
+    };
+    // The process ends now and its memory goes back whole: freeing the plan, the file and
+    // the problem piece by piece (a label per node, a path per UAV, the metrics' maps) would
+    // only delay the exit.
+    std::mem::forget((file, eval, outcome, problem, loaded, planner));
+    Ok(code)
 }
 
 /// Exit code of `solve` when the plan it wrote breaks a constraint (`docs/cli.md`).
