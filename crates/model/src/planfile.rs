@@ -1011,7 +1011,8 @@ impl PlanFile {
     /// The file's text, as [`PlanFile::to_json_string`] makes it, into `w`.
     fn write_json<W: Write>(&self, w: W) -> std::io::Result<()> {
         let mut ser = serde_json::Serializer::with_formatter(w, Pretty::default());
-        self.serialize(&mut ser).map_err(std::io::Error::other)
+        // An I/O error comes back as itself (`From<serde_json::Error> for io::Error`).
+        self.serialize(&mut ser).map_err(std::io::Error::from)
     }
 
     /// Writes atomically: a temporary file beside `path`, then a rename, so that a failed
