@@ -430,7 +430,56 @@ fn whole_process(root: &Path, reps: usize, rows: &mut Vec<Row>) -> Result<()> {
             }
         }
     }
+    // The Table 1 run inside the product binary: its `--timings` search phase, seeds 1 to
+    // `reps` as above, on one and two threads. The same code reads differently in another
+    // binary (code placement), and this is the binary users run.
+    let search = |threads: &str| -> Result<Vec<f64>> {
+        let mut v = Vec::new();
+        for seed in 1..=reps {
+            let o = std::process::Command::new(&omaco)
+                .args([
+                    "solve",
+                    "paper-complete-10",
+                    "--threads",
+                    threads,
+                    "--quiet",
+                ])
+                .args(["--seed", &seed.to_string(), "--timings", "--out"])
+                .arg(&out)
+                .output()?;
+            if !o.status.success() {
+                bail!("omaco solve failed: {}", String::from_utf8_lossy(&o.stderr));
+            }
+            let err = String::from_utf8_lossy(&o.stderr);
+            let ms = err
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("search"))
+                .context("a --timings search phase")?
+                .trim()
+                .parse::<f64>()?;
+            v.push(ms);
+        }
+        v.sort_by(f64::total_cmp);
+        Ok(v)
+    };
+    let (s1, s2) = (search("1")?, search("2")?);
     let _ = std::fs::remove_dir_all(&dir);
+    let (m1, m2) = (median(&s1), median(&s2));
+    rows.push(Row {
+        figure: "Table 1 OMACO run in the `omaco` binary (`--timings` search phase), 1 thread"
+            .into(),
+        target: "< 20 ms".into(),
+        measured: format!("{m1:.1} ms"),
+        spread: format!("{:.1}–{:.1} ms", s1[0], s1[s1.len() - 1]),
+        pass: Some(m1 < 20.0),
+    });
+    rows.push(Row {
+        figure: "same, 2 threads: speed-up".into(),
+        target: "≥ 1.7×".into(),
+        measured: format!("{:.2}× ({m2:.1} ms)", m1 / m2),
+        spread: format!("{:.1}–{:.1} ms", s2[0], s2[s2.len() - 1]),
+        pass: Some(m1 / m2 >= 1.7),
+    });
     let breakdown = phases
         .iter_mut()
         .map(|(name, v)| {

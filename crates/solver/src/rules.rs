@@ -361,6 +361,8 @@ pub struct Builder {
     /// The free candidates of the current decision, packed in arc order, and their scores.
     free_local: Vec<u32>,
     free_score: Vec<f64>,
+    /// The candidates of the current decision whose traffic is counted (`check_listed`).
+    check: Vec<u32>,
     candidates: Vec<Candidate>,
     /// What a colony's deposit reads of the moves (`Moves`), and the list kept: (uav,
     /// edge) of every move in order, or (0, edge) of each edge on its first use; `seen`
@@ -433,6 +435,7 @@ impl Builder {
             conflicts: vec![0; max_degree],
             free_local: vec![0; max_degree],
             free_score: vec![0.0; max_degree],
+            check: vec![0; max_degree],
             candidates: Vec::with_capacity(max_degree),
             record: Moves::Nothing,
             moves: Vec::new(),
@@ -766,9 +769,9 @@ impl Builder {
             let on = cell.head;
             let locked = (on != NONE) as u8 * lock_bits;
             let busy = (on & cell.res & edge_head[a.edge as usize] != NONE) | special[l];
-            let listed = busy & (locked == 0);
-            listed_any |= listed;
-            let fl = (prev == a.to) as u8 | locked | ((listed as u8) * UNCHECKED);
+            let is_listed = busy & (locked == 0);
+            listed_any |= is_listed;
+            let fl = (prev == a.to) as u8 | locked | ((is_listed as u8) * UNCHECKED);
             flags[l] = fl;
             free_local[count] = l as u32;
             count += (fl == 0) as usize;
@@ -783,26 +786,31 @@ impl Builder {
         let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         let free_score = &mut self.free_score[..count];
         let some = policy.score_some(&d, base, arcs, &self.free_local[..count], free_score);
+        let mut total = 0.0;
         // Whether `scores` holds every candidate's score, non-negative.
-        let mut every = false;
-        if !some {
+        let every = !some;
+        if some {
+            for s in free_score.iter_mut() {
+                *s = s.max(0.0);
+                total += *s;
+            }
+        } else {
+            // All scored: made non-negative and the free ones packed in one pass, as the
+            // free ones were packed above (always written, kept by advancing `c`).
             let scores = &mut self.scores[..len];
             policy.score_all(&d, base, arcs, scores);
-            for (s, &l) in free_score.iter_mut().zip(&self.free_local[..count]) {
-                *s = scores[l as usize];
-            }
-        }
-        let mut total = 0.0;
-        for s in free_score.iter_mut() {
-            *s = s.max(0.0);
-            total += *s;
-        }
-        if !some {
-            for s in &mut self.scores[..len] {
+            let free_score = &mut self.free_score[..len];
+            let mut c = 0;
+            for (s, &f) in scores.iter_mut().zip(&self.flags[..len]) {
                 *s = s.max(0.0);
+                free_score[c] = *s;
+                c += (f == 0) as usize;
             }
-            every = true;
+            for &s in &free_score[..count] {
+                total += s;
+            }
         }
+        let mut every = every;
         let mut count = count as u32;
         if let Some(home) = &self.home
             && home.binds(k0)
@@ -923,14 +931,21 @@ impl Builder {
 
     /// Counts the traffic of the candidates flagged UNCHECKED (someone flies to, reserves
     /// or flies the edge of their target, or they enter a corridor), and clears the flag.
+    /// They are listed first without a branch per candidate: planners without the lock
+    /// (random walks) have many, at coin-toss positions.
     #[inline(never)]
     fn check_listed(&mut self, arcs: &[Arc], base: usize, i: u32, k0: u32, m: usize) {
+        let len = arcs.len();
+        let check = &mut self.check[..len];
+        let mut n = 0;
+        for (l, &f) in self.flags[..len].iter().enumerate() {
+            check[n] = l as u32;
+            n += (f & UNCHECKED != 0) as usize;
+        }
         let traffic = traffic!(self);
-        for (l, a) in arcs.iter().enumerate() {
-            if self.flags[l] & UNCHECKED == 0 {
-                continue;
-            }
-            let (c, trap) = traffic.conflicts(a, base + l, i, k0, m);
+        for &l in &self.check[..n] {
+            let l = l as usize;
+            let (c, trap) = traffic.conflicts(&arcs[l], base + l, i, k0, m);
             self.conflicts[l] = c;
             self.flags[l] = (self.flags[l] & !UNCHECKED) | (trap as u8) << 2 | ((c > 0) as u8) << 3;
         }

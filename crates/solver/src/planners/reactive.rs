@@ -39,6 +39,18 @@ impl Policy for Uniform {
     fn score(&mut self, _d: &Decision<'_>, _arc_index: usize, _arc: &Arc) -> f64 {
         1.0
     }
+
+    fn score_some(
+        &mut self,
+        _d: &Decision<'_>,
+        _base: usize,
+        _arcs: &[Arc],
+        _locals: &[u32],
+        out: &mut [f64],
+    ) -> bool {
+        out.fill(1.0);
+        true
+    }
 }
 
 impl Rollout for Random {
