@@ -257,23 +257,6 @@ impl Policy for ColonyPolicy<'_> {
         }
     }
 
-    fn score_all(&mut self, d: &Decision<'_>, base: usize, arcs: &[Arc], out: &mut [f64]) {
-        let layer = if self.per_uav { d.uav } else { 0 };
-        let start = layer * self.arcs + base;
-        let w = &self.weights[start..start + arcs.len()];
-        if self.greedy {
-            let now = d.now();
-            let c = d.step_seconds();
-            let r = &self.r_offset[base..base + arcs.len()];
-            for (((o, a), &w), &r) in out.iter_mut().zip(arcs).zip(w).zip(r) {
-                // The same expression as `score`, so that both give the same bits.
-                *o = w * ((now - d.last(a.to)) * c + r);
-            }
-        } else {
-            out.copy_from_slice(w);
-        }
-    }
-
     #[inline]
     fn score_some(
         &mut self,
@@ -292,7 +275,8 @@ impl Policy for ColonyPolicy<'_> {
             let r = &self.r_offset[base..base + arcs.len()];
             for (o, &l) in out.iter_mut().zip(locals) {
                 let l = l as usize;
-                // The expression of `score_all`, term for term: the same bits.
+                // The expression of `score`, term for term: the same bits (the rare paths
+                // that score every arc go through `score`).
                 *o = w[l] * ((now - d.last(arcs[l].to)) * c + r[l]);
             }
         } else {

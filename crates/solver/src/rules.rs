@@ -788,7 +788,7 @@ impl Builder {
         let some = policy.score_some(&d, base, arcs, &self.free_local[..count], free_score);
         let mut total = 0.0;
         // Whether `scores` holds every candidate's score, non-negative.
-        let every = !some;
+        let mut every = !some;
         if some {
             for s in free_score.iter_mut() {
                 *s = s.max(0.0);
@@ -810,7 +810,6 @@ impl Builder {
                 total += s;
             }
         }
-        let mut every = every;
         let mut count = count as u32;
         if let Some(home) = &self.home
             && home.binds(k0)
