@@ -10,7 +10,7 @@ use omaco_model::{Costs, Pheromone, Plan, Problem, SolverTable};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
-use crate::rules::{BuildStats, Builder, Decision, Moves, Policy};
+use crate::rules::{BuildStats, Builder, Decision, Linear, Moves, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
 
 /// The heuristic η of the transition rule.
@@ -255,6 +255,17 @@ impl Policy for ColonyPolicy<'_> {
         } else {
             w
         }
+    }
+
+    #[inline]
+    fn linear(&self, uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
+        let layer = if self.per_uav { uav } else { 0 };
+        let start = layer * self.arcs + base;
+        Some(Linear {
+            w: &self.weights[start..start + len],
+            // `score`'s expression: w (f + c - T_j + T0), f = (now - last) c.
+            r: self.greedy.then(|| &self.r_offset[base..base + len]),
+        })
     }
 
     #[inline]

@@ -151,6 +151,17 @@ pub trait Policy {
         false
     }
 
+    /// The scores of UAV `uav`'s decision at the node whose arcs start at flat index `base`
+    /// (`len` of them) as one expression over per-arc tables, for the builder to compute
+    /// in its pass over the candidates: `w[l] * ((now - last(to)) * c + r[l])`, or `w[l]`
+    /// where `r` is `None` (`now` and `last` as [`Decision::now`] and [`Decision::last`],
+    /// c the step seconds). The values must be those of [`Policy::score`], bit for bit,
+    /// and the policy's scores must have no side effect. `None` (the default): the
+    /// builder asks [`Policy::score_some`] or [`Policy::score_all`].
+    fn linear(&self, _uav: usize, _base: usize, _len: usize) -> Option<Linear<'_>> {
+        None
+    }
+
     /// Told of every move taken, so that stateful policies (tours) can follow.
     fn chosen(&mut self, _d: &Decision<'_>, _arc_index: usize, _arc: &Arc) {}
 
@@ -163,6 +174,14 @@ pub trait Policy {
     fn taboo(&self) -> bool {
         true
     }
+}
+
+/// The per-arc tables of a decision's scores ([`Policy::linear`]), `len` entries each, by
+/// the position of the arc at its node.
+#[derive(Debug, Clone, Copy)]
+pub struct Linear<'a> {
+    pub w: &'a [f64],
+    pub r: Option<&'a [f64]>,
 }
 
 /// Counts of one construction.
@@ -735,68 +754,79 @@ impl Builder {
         let base = graph.arc_offset(i);
         let previous = (self.fleet[m].prev != NONE).then_some(self.fleet[m].prev);
         let len = arcs.len();
-        // The usual case: candidates that are neither taboo nor locked nor a trap nor in
-        // conflict, and their total score for the roulette. One pass with no
-        // data-dependent branch (which candidate is locked or meets someone is a coin toss
-        // the predictor loses) flags every candidate and packs the free ones into
-        // `free_local` in arc order (always written, kept by advancing `count`). A
-        // candidate someone flies to, reserves or flies the edge of, or that enters a
-        // corridor (NONE is all ones, so the AND of the three heads is NONE only if all
-        // are), is listed in `check` and held back as UNCHECKED; only when there are such
-        // (rarely) is its traffic counted and the free ones packed again. A locked one is
-        // not free whatever its conflicts: counted only if a fallback or a replay needs
-        // them (`settle`).
-        let flags = &mut self.flags[..len];
-        let free_local = &mut self.free_local[..len];
-        // Slices, not the Vecs: their pointers stay in registers across the byte stores;
-        // the two per node of one length, so that one bounds check covers both.
-        let nodes = &self.nodes[..];
-        let edge_head = &self.edge_head[..];
-        let special = &self.corridors.special[base..base + len];
         let prev = if policy.taboo() {
             self.fleet[m].prev
         } else {
             NONE
         };
-        // The lock's flags where exclusion holds, none where it does not.
+        // The usual case: candidates that are neither taboo nor locked nor a trap nor in
+        // conflict, and their total score for the roulette, from one pass with no
+        // data-dependent branch (which candidate is locked or meets someone is a coin toss
+        // the predictor loses). A policy whose scores are one expression over per-arc
+        // tables (`Policy::linear`, the colony's) is scored in that pass: every
+        // candidate's score kept in `scores`, the free ones' (0 for the others) in
+        // `free_score` by arc, and the roulette runs over all of them (`packed` false).
+        // Other policies get the free candidates packed into `free_local` and score them
+        // after (`packed` true). A candidate someone flies to, reserves or flies the edge
+        // of, or that enters a corridor (NONE is all ones, so the AND of the three heads
+        // is NONE only if all are), is held back as UNCHECKED; only when there are such
+        // (rarely) is its traffic counted (`check_listed`) and the free ones taken again.
+        // A locked one is not free whatever its conflicts: counted only if a fallback or
+        // a replay needs them (`settle`).
         let lock_bits = if exclusion { 2 | PENDING } else { 0 };
-        let mut listed_any = false;
-        let mut count = 0usize;
-        for l in 0..len {
-            let a = &arcs[l];
-            let to = a.to as usize;
-            let cell = &nodes[to];
-            let on = cell.head;
-            let locked = (on != NONE) as u8 * lock_bits;
-            let busy = (on & cell.res & edge_head[a.edge as usize] != NONE) | special[l];
-            let is_listed = busy & (locked == 0);
-            listed_any |= is_listed;
-            let fl = (prev == a.to) as u8 | locked | ((is_listed as u8) * UNCHECKED);
-            flags[l] = fl;
-            free_local[count] = l as u32;
-            count += (fl == 0) as usize;
-        }
-        if listed_any {
+        let linear = policy.linear(m, base, len);
+        let scored = linear.is_some();
+        let pass = Pass {
+            arcs,
+            nodes: &self.nodes,
+            edge_head: &self.edge_head,
+            special: &self.corridors.special[base..base + len],
+            prev,
+            lock_bits,
+        };
+        let (count, listed_any) = if let Some(lin) = linear {
+            let c = problem.instance.step_seconds;
+            let now = k0 as f64;
+            let out = (
+                &mut self.flags[..len],
+                &mut self.scores[..len],
+                &mut self.free_local[..len],
+                &mut self.free_score[..len],
+            );
+            match lin.r {
+                // The expression of the policy's `score`, term for term: the same bits.
+                Some(r) => pass.scored(out, |l, last| lin.w[l] * ((now - last) * c + r[l])),
+                None => pass.scored(out, |l, _| lin.w[l]),
+            }
+        } else {
+            pass.packed(&mut self.flags[..len], &mut self.free_local[..len])
+        };
+        let count = if listed_any {
             self.check_listed(arcs, base, i, k0, m);
-            count = self.pack_free(len);
-        }
-        // The scores: of the free candidates alone where the policy can (the others are
-        // scored only if the rare path below ranks them), else of all, packed as the free
-        // ones are; negative scores count as 0.
+            self.pack_free(len, scored)
+        } else {
+            count
+        };
+        // Whether `scores` holds every candidate's score, non-negative.
+        let mut every = scored;
         let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         let free_score = &mut self.free_score[..count];
-        let some = policy.score_some(&d, base, arcs, &self.free_local[..count], free_score);
         let mut total = 0.0;
-        // Whether `scores` holds every candidate's score, non-negative.
-        let mut every = !some;
-        if some {
+        if scored {
+            for &s in free_score.iter() {
+                total += s;
+            }
+        } else if policy.score_some(&d, base, arcs, &self.free_local[..count], free_score) {
+            // The scores: of the free candidates alone where the policy can (the others
+            // are scored only if the rare path below ranks them), else of all, packed as
+            // the free ones are; negative scores count as 0.
             for s in free_score.iter_mut() {
                 *s = s.max(0.0);
                 total += *s;
             }
         } else {
-            // All scored: made non-negative and the free ones packed in one pass, as the
-            // free ones were packed above (always written, kept by advancing `c`).
+            // All scored: made non-negative and the free ones packed in one pass, as
+            // the free ones were packed above (always written, kept by advancing `c`).
             let scores = &mut self.scores[..len];
             policy.score_all(&d, base, arcs, scores);
             let free_score = &mut self.free_score[..len];
@@ -809,6 +839,7 @@ impl Builder {
             for &s in &free_score[..count] {
                 total += s;
             }
+            every = true;
         }
         let mut count = count as u32;
         if let Some(home) = &self.home
@@ -951,12 +982,17 @@ impl Builder {
     }
 
     /// Packs the free candidates of the current decision into `free_local` again, in arc
-    /// order; returns their count.
-    fn pack_free(&mut self, len: usize) -> usize {
+    /// order, and their scores into `free_score` where `scores` holds them; returns their
+    /// count.
+    fn pack_free(&mut self, len: usize, with_scores: bool) -> usize {
         let mut count = 0;
         let free_local = &mut self.free_local[..len];
+        let free_score = &mut self.free_score[..len];
         for (l, &f) in self.flags[..len].iter().enumerate() {
             free_local[count] = l as u32;
+            if with_scores {
+                free_score[count] = self.scores[l];
+            }
             count += (f == 0) as usize;
         }
         count
@@ -1092,6 +1128,73 @@ impl Builder {
             );
             self.first[m] = a.to;
         }
+    }
+}
+
+/// The first pass of a decision over its candidates ([`Builder::decide`]): what it reads.
+struct Pass<'a> {
+    arcs: &'a [Arc],
+    nodes: &'a [NodeCell],
+    edge_head: &'a [u32],
+    special: &'a [bool],
+    /// The taboo node (NONE: none), and the lock's flags (none without exclusion).
+    prev: u32,
+    lock_bits: u8,
+}
+
+impl Pass<'_> {
+    /// Candidate `l`'s flags (taboo, lock, UNCHECKED), and its node's last visit.
+    #[inline(always)]
+    fn flag(&self, l: usize) -> (u8, f64) {
+        let a = &self.arcs[l];
+        let cell = &self.nodes[a.to as usize];
+        let on = cell.head;
+        let locked = (on != NONE) as u8 * self.lock_bits;
+        let busy = (on & cell.res & self.edge_head[a.edge as usize] != NONE) | self.special[l];
+        let listed = busy & (locked == 0);
+        let fl = (self.prev == a.to) as u8 | locked | ((listed as u8) * UNCHECKED);
+        (fl, cell.last)
+    }
+
+    /// Flags every candidate and packs the free ones into `free_local` in arc order (always
+    /// written, kept by advancing the count); returns their count and whether any is
+    /// UNCHECKED.
+    #[inline(always)]
+    fn packed(&self, flags: &mut [u8], free_local: &mut [u32]) -> (usize, bool) {
+        let mut count = 0;
+        let mut listed = 0;
+        for (l, f) in flags.iter_mut().enumerate() {
+            let (fl, _) = self.flag(l);
+            *f = fl;
+            listed |= fl;
+            free_local[count] = l as u32;
+            count += (fl == 0) as usize;
+        }
+        (count, listed & UNCHECKED != 0)
+    }
+
+    /// Flags and scores every candidate: `scores` each one's score (negative counts as
+    /// 0), and the free ones packed into `free_local` and `free_score` in arc order (always
+    /// written, kept by advancing the count). Returns their count and whether any is
+    /// UNCHECKED.
+    #[inline(always)]
+    fn scored<F: Fn(usize, f64) -> f64>(
+        &self,
+        (flags, scores, free_local, free_score): (&mut [u8], &mut [f64], &mut [u32], &mut [f64]),
+        score: F,
+    ) -> (usize, bool) {
+        let (mut count, mut listed) = (0, 0);
+        for (l, (f, s)) in flags.iter_mut().zip(scores.iter_mut()).enumerate() {
+            let (fl, last) = self.flag(l);
+            *f = fl;
+            listed |= fl;
+            let sc = score(l, last).max(0.0);
+            *s = sc;
+            free_local[count] = l as u32;
+            free_score[count] = sc;
+            count += (fl == 0) as usize;
+        }
+        (count, listed & UNCHECKED != 0)
     }
 }
 
