@@ -310,6 +310,16 @@ impl NodeCell {
     };
 }
 
+/// What the first pass of a decision reads of an arc ([`Pass`]): its task node, and the
+/// slot of `edge_head` to test: its edge's, or for an arc whose check is never skipped
+/// (it enters a corridor or reserves a return) the sentinel past the edges, which never
+/// reads NONE. One record and no separate flag per arc.
+#[derive(Debug, Clone, Copy)]
+struct Hop {
+    to: u32,
+    slot: u32,
+}
+
 /// One UAV's flight in a construction.
 #[derive(Debug, Clone, Copy)]
 struct Flight {
@@ -360,7 +370,8 @@ pub struct Builder {
     arrive: Vec<u32>,
     /// The UAVs arriving at the current event, in index order.
     due: Vec<u32>,
-    /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node.
+    /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node;
+    /// `edge_head` has one more slot, the sentinel of [`Hop`] (never NONE).
     edge_head: Vec<u32>,
     edge_next: Vec<u32>,
     /// Per task node: its last visit and the heads of its two lists ([`NodeCell`]).
@@ -369,6 +380,8 @@ pub struct Builder {
     /// Step of each task node's last visit as an exact float: f_{k,j} = (k - last) c with
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
     corridors: Corridors,
+    /// Per arc (flat index): what the first pass of a decision reads ([`Hop`]).
+    hops: Vec<Hop>,
     /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
     /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
     res_next: Vec<u32>,
@@ -433,6 +446,16 @@ impl Builder {
             .map(|e| e.segments)
             .max()
             .unwrap_or(1);
+        let corridors = Corridors::new(&problem.graph);
+        let sentinel = problem.graph.edges().len() as u32;
+        let hops = (0..n as u32)
+            .flat_map(|i| problem.graph.arcs(i))
+            .zip(&corridors.special)
+            .map(|(a, &special)| Hop {
+                to: a.to,
+                slot: if special { sentinel } else { a.edge },
+            })
+            .collect();
         Builder {
             horizon: k,
             uavs: m,
@@ -443,11 +466,12 @@ impl Builder {
             fleet: vec![Flight::default(); m],
             arrive: vec![0; m],
             due: vec![0; m],
-            edge_head: vec![NONE; problem.graph.edges().len()],
+            edge_head: vec![NONE; problem.graph.edges().len() + 1],
             edge_next: vec![NONE; m],
             nodes: vec![NodeCell::EMPTY; n],
             node_next: vec![NONE; m],
-            corridors: Corridors::new(&problem.graph),
+            hops,
+            corridors,
             res_next: vec![NONE; m],
             scores: vec![0.0; max_degree],
             flags: vec![0; max_degree],
@@ -665,6 +689,9 @@ impl Builder {
         let k = self.horizon;
         self.evaluator.reset_for(inst);
         self.edge_head.fill(NONE);
+        if let Some(sentinel) = self.edge_head.last_mut() {
+            *sentinel = 0;
+        }
         self.nodes.fill(NodeCell::EMPTY);
         self.moves.clear();
         if self.record == Moves::Edges {
@@ -777,10 +804,9 @@ impl Builder {
         let linear = policy.linear(m, base, len);
         let scored = linear.is_some();
         let pass = Pass {
-            arcs,
+            hops: &self.hops[base..base + len],
             nodes: &self.nodes,
             edge_head: &self.edge_head,
-            special: &self.corridors.special[base..base + len],
             prev,
             lock_bits,
         };
@@ -1133,10 +1159,9 @@ impl Builder {
 
 /// The first pass of a decision over its candidates ([`Builder::decide`]): what it reads.
 struct Pass<'a> {
-    arcs: &'a [Arc],
+    hops: &'a [Hop],
     nodes: &'a [NodeCell],
     edge_head: &'a [u32],
-    special: &'a [bool],
     /// The taboo node (NONE: none), and the lock's flags (none without exclusion).
     prev: u32,
     lock_bits: u8,
@@ -1146,11 +1171,11 @@ impl Pass<'_> {
     /// Candidate `l`'s flags (taboo, lock, UNCHECKED), and its node's last visit.
     #[inline(always)]
     fn flag(&self, l: usize) -> (u8, f64) {
-        let a = &self.arcs[l];
+        let a = self.hops[l];
         let cell = &self.nodes[a.to as usize];
         let on = cell.head;
         let locked = (on != NONE) as u8 * self.lock_bits;
-        let busy = (on & cell.res & self.edge_head[a.edge as usize] != NONE) | self.special[l];
+        let busy = on & cell.res & self.edge_head[a.slot as usize] != NONE;
         let listed = busy & (locked == 0);
         let fl = (self.prev == a.to) as u8 | locked | ((listed as u8) * UNCHECKED);
         (fl, cell.last)
