@@ -465,10 +465,15 @@ impl<'p> ColonyRun<'p> {
             1 => Moves::Edges,
             _ => Moves::All,
         };
+        let by_length = cfg.deposit == Deposit::PathLength;
         let deferred = || {
             let mut builder = Builder::new(problem);
             builder.defer_paths();
             builder.record_moves(problem, record);
+            // Only a deposit by path length reads the metres flown.
+            if by_length {
+                builder.track_flown();
+            }
             builder
         };
         let slots = (0..p.ants)

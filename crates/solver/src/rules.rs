@@ -310,14 +310,17 @@ impl NodeCell {
     };
 }
 
-/// What the first pass of a decision reads of an arc ([`Pass`]): its task node, and the
-/// slot of `edge_head` to test: its edge's, or for an arc whose check is never skipped
-/// (it enters a corridor or reserves a return) the sentinel past the edges, which never
-/// reads NONE. One record and no separate flag per arc.
+/// What a decision reads of an arc, in one record: its task node, and the slot of
+/// `edge_head` its first pass ([`Pass`]) tests: its edge's, or for an arc whose check is
+/// never skipped (it enters a corridor or reserves a return) the sentinel past the edges,
+/// which never reads NONE; then what `commit` reads of the one taken, its edge and steps
+/// (in cache after the pass: on a large site the arc itself would be a miss).
 #[derive(Debug, Clone, Copy)]
 struct Hop {
     to: u32,
     slot: u32,
+    edge: u32,
+    segments: u32,
 }
 
 /// One UAV's flight in a construction.
@@ -403,7 +406,10 @@ pub struct Builder {
     moves: Vec<(u32, u32)>,
     seen: Vec<u32>,
     round: u32,
+    /// Metres flown per UAV, kept only where asked (`track_flown`: a deposit by path
+    /// length); the lengths are a read per decision that nothing else needs.
     flown: Vec<f64>,
+    track_flown: bool,
     evaluator: Evaluator,
     stats: BuildStats,
     /// Decisions of the current construction, and the step of its first unsafe one.
@@ -454,6 +460,8 @@ impl Builder {
             .map(|(a, &special)| Hop {
                 to: a.to,
                 slot: if special { sentinel } else { a.edge },
+                edge: a.edge,
+                segments: a.segments,
             })
             .collect();
         Builder {
@@ -485,6 +493,7 @@ impl Builder {
             seen: Vec::new(),
             round: 0,
             flown: vec![0.0; m],
+            track_flown: false,
             evaluator: Evaluator::new(&problem.instance),
             stats: BuildStats::default(),
             log: Vec::with_capacity(k * m / 2 + 16),
@@ -534,9 +543,15 @@ impl Builder {
         }
     }
 
-    /// Metres flown by each UAV in the last construction (whole edges, as decided).
+    /// Metres flown by each UAV in the last construction (whole edges, as decided), if
+    /// asked ([`Builder::track_flown`]); zeros otherwise.
     pub fn flown(&self) -> &[f64] {
         &self.flown
+    }
+
+    /// Keeps the metres flown by each UAV ([`Builder::flown`]) from now on.
+    pub fn track_flown(&mut self) {
+        self.track_flown = true;
     }
 
     pub fn stats(&self) -> BuildStats {
@@ -903,7 +918,9 @@ impl Builder {
         let explore = (mode == Mode::Explore && count > 0)
             .then(|| self.free_local[rng.random_range(0..count) as usize] as usize);
         let fast = explore.or_else(|| {
-            (selection == Selection::Roulette && count > 0 && total > 0.0 && total.is_finite())
+            // `total <= MAX`, not `is_finite`: the same for a positive total, and two float
+            // compares where `is_finite` became some twenty integer instructions.
+            (selection == Selection::Roulette && count > 0 && total > 0.0 && total <= f64::MAX)
                 .then(|| {
                     let mut r = rng.random::<f64>() * total;
                     let free = &self.free_score[..count as usize];
@@ -1074,25 +1091,32 @@ impl Builder {
             moves,
             flown,
             corridors,
+            hops,
             ..
         } = self;
+        let h = hops[base + pick];
         let f = &mut fleet[m];
         f.prev = i;
         f.from = i;
-        f.target = a.to;
-        f.edge = a.edge;
+        f.target = h.to;
+        f.edge = h.edge;
         f.depart = k0;
-        arrive[m] = k0 + a.segments;
-        edge_next[m] = edge_head[a.edge as usize];
-        edge_head[a.edge as usize] = m as u32;
-        node_next[m] = nodes[a.to as usize].head;
-        nodes[a.to as usize].head = m as u32;
+        arrive[m] = k0 + h.segments;
+        edge_next[m] = edge_head[h.edge as usize];
+        edge_head[h.edge as usize] = m as u32;
+        node_next[m] = nodes[h.to as usize].head;
+        nodes[h.to as usize].head = m as u32;
         // The return to a corridor's mouth: released when made, reserved when entering.
-        if f.res_node != NONE && f.res_node == a.to {
-            unlink(&mut nodes[a.to as usize].res, res_next, m);
+        if f.res_node != NONE && f.res_node == h.to {
+            unlink(&mut nodes[h.to as usize].res, res_next, m);
             f.res_node = NONE;
         }
-        let trip = corridors.round_trip[base + pick];
+        // Only an arc that enters a corridor (its slot the sentinel) reserves a return.
+        let trip = if h.slot != h.edge {
+            corridors.round_trip[base + pick]
+        } else {
+            0
+        };
         if trip > 0 && ((k0 + trip) as usize) < self.horizon {
             f.res_node = i;
             f.res_step = k0 + trip;
@@ -1102,15 +1126,17 @@ impl Builder {
         match self.record {
             Moves::Nothing => {}
             Moves::Edges => {
-                let seen = &mut self.seen[a.edge as usize];
+                let seen = &mut self.seen[h.edge as usize];
                 if *seen != self.round {
                     *seen = self.round;
-                    moves.push((0, a.edge));
+                    moves.push((0, h.edge));
                 }
             }
-            Moves::All => moves.push((m as u32, a.edge)),
+            Moves::All => moves.push((m as u32, h.edge)),
         }
-        flown[m] += a.length;
+        if self.track_flown {
+            flown[m] += a.length;
+        }
         if !self.defer_paths {
             fly(
                 &mut self.paths,
