@@ -804,17 +804,19 @@ impl Builder {
         // The usual case: candidates that are neither taboo nor locked nor a trap nor in
         // conflict, and their total score for the roulette, from one pass with no
         // data-dependent branch (which candidate is locked or meets someone is a coin toss
-        // the predictor loses). A policy whose scores are one expression over per-arc
-        // tables (`Policy::linear`, the colony's) is scored in that pass: every
-        // candidate's score kept in `scores`, the free ones' (0 for the others) in
-        // `free_score` by arc, and the roulette runs over all of them (`packed` false).
-        // Other policies get the free candidates packed into `free_local` and score them
-        // after (`packed` true). A candidate someone flies to, reserves or flies the edge
+        // the predictor loses). A candidate someone flies to, reserves or flies the edge
         // of, or that enters a corridor (NONE is all ones, so the AND of the three heads
-        // is NONE only if all are), is held back as UNCHECKED; only when there are such
-        // (rarely) is its traffic counted (`check_listed`) and the free ones taken again.
-        // A locked one is not free whatever its conflicts: counted only if a fallback or
-        // a replay needs them (`settle`).
+        // is NONE only if all are), is not free; one of them that is not locked must have
+        // its traffic counted (`check_listed`, rarely), and the free ones are taken again
+        // then. A locked one is not free whatever its conflicts: counted only if a
+        // fallback or a replay needs them (`settle`).
+        //
+        // A policy whose scores are one expression over per-arc tables
+        // (`Policy::linear`, the colony's) is scored in that pass, and the pass writes no
+        // flags: the free ones packed with their scores are all the usual decision reads.
+        // The flags of every candidate (`Builder::flag_all`) are made only for the paths
+        // that read them (`flagged`). Other policies get the flags and the free ones
+        // packed, and score them after.
         let lock_bits = if exclusion { 2 | PENDING } else { 0 };
         let linear = policy.linear(m, base, len);
         let scored = linear.is_some();
@@ -828,12 +830,7 @@ impl Builder {
         let (count, listed_any) = if let Some(lin) = linear {
             let c = problem.instance.step_seconds;
             let now = k0 as f64;
-            let out = (
-                &mut self.flags[..len],
-                &mut self.scores[..len],
-                &mut self.free_local[..len],
-                &mut self.free_score[..len],
-            );
+            let out = (&mut self.free_local[..len], &mut self.free_score[..len]);
             match lin.r {
                 // The expression of the policy's `score`, term for term: the same bits.
                 Some(r) => pass.scored(out, |l, last| lin.w[l] * ((now - last) * c + r[l])),
@@ -842,14 +839,26 @@ impl Builder {
         } else {
             pass.packed(&mut self.flags[..len], &mut self.free_local[..len])
         };
+        // Whether `flags` holds this decision's flags, and `scores` every candidate's
+        // score, non-negative.
+        let mut flagged = !scored;
+        let mut every = false;
         let count = if listed_any {
+            if !flagged {
+                self.flag_all(base, len, prev, lock_bits);
+                flagged = true;
+            }
             self.check_listed(arcs, base, i, k0, m);
+            if scored {
+                // The pass packed the scores of the free ones only: those of the checked
+                // ones that are free after all come from the policy (the same bits).
+                let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
+                score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
+            }
             self.pack_free(len, scored)
         } else {
             count
         };
-        // Whether `scores` holds every candidate's score, non-negative.
-        let mut every = scored;
         let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         let free_score = &mut self.free_score[..count];
         let mut total = 0.0;
@@ -886,6 +895,11 @@ impl Builder {
         if let Some(home) = &self.home
             && home.binds(k0)
         {
+            if !flagged {
+                self.flag_all(base, len, prev, lock_bits);
+                flagged = true;
+            }
+            let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
             score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
             (total, count) = self.keep_home(m, k0, arcs);
         }
@@ -893,6 +907,10 @@ impl Builder {
         // A replayed decision: the log's, while it matches (same problem, same prefix) and,
         // after `until`, while the rules still allow it.
         if self.following[m] && (k0 < self.until || self.keep[m]) {
+            if !flagged {
+                self.flag_all(base, len, prev, lock_bits);
+                flagged = true;
+            }
             let mut c = self.cursor[m];
             while c < self.replay.len() && self.replay[c].uav as usize != m {
                 c += 1;
@@ -904,7 +922,7 @@ impl Builder {
             });
             if ok {
                 let pick = self.replay[c].local as usize;
-                self.commit(problem, policy, m, k0, (i, previous), pick);
+                self.commit(problem, policy, m, k0, (i, previous), pick, true);
                 return;
             }
             // The log no longer applies to this UAV: the policy takes over.
@@ -938,6 +956,10 @@ impl Builder {
         });
         // The rare cases work on full candidates.
         if fast.is_none() {
+            if !flagged {
+                self.flag_all(base, len, prev, lock_bits);
+                flagged = true;
+            }
             let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
             score_every(policy, &d, base, arcs, &mut self.scores[..len], &mut every);
             self.settle_all(problem, i, k0, m);
@@ -978,7 +1000,24 @@ impl Builder {
             choose(cands, selection, rng, |c| c.conflicts == least)
                 .expect("a task node has at least one edge in a connected graph")
         };
-        self.commit(problem, policy, m, k0, (i, previous), pick);
+        // Unflagged, the pick is one of the free ones (the roulette's or exploration's).
+        self.commit(problem, policy, m, k0, (i, previous), pick, flagged);
+    }
+
+    /// Every candidate's flags into `flags`, as [`Pass::packed`] makes them, for the
+    /// paths of a decision that read them.
+    #[cold]
+    fn flag_all(&mut self, base: usize, len: usize, prev: u32, lock_bits: u8) {
+        let pass = Pass {
+            hops: &self.hops[base..base + len],
+            nodes: &self.nodes,
+            edge_head: &self.edge_head,
+            prev,
+            lock_bits,
+        };
+        for (l, f) in self.flags[..len].iter_mut().enumerate() {
+            *f = pass.flag(l).0;
+        }
     }
 
     /// Counts the conflicts of candidate `l` if they were left pending (a locked one), so
@@ -1051,15 +1090,21 @@ impl Builder {
         k0: u32,
         (i, previous): (u32, Option<u32>),
         pick: usize,
+        flagged: bool,
     ) {
-        if self.flags[pick] & PENDING != 0 {
-            self.settle(problem, i, k0, m, pick);
-        }
+        // Without flags the pick is free: it releases nothing.
+        let fl = if flagged {
+            if self.flags[pick] & PENDING != 0 {
+                self.settle(problem, i, k0, m, pick);
+            }
+            self.flags[pick]
+        } else {
+            0
+        };
         let graph = &problem.graph;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
         let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
-        let fl = self.flags[pick];
         self.stats.taboo_released += (fl & 1 != 0) as usize;
         self.stats.lock_released += (fl & 2 != 0) as usize;
         let trap = fl & 4 != 0;
@@ -1224,28 +1269,28 @@ impl Pass<'_> {
         (count, listed & UNCHECKED != 0)
     }
 
-    /// Flags and scores every candidate: `scores` each one's score (negative counts as
-    /// 0), and the free ones packed into `free_local` and `free_score` in arc order (always
-    /// written, kept by advancing the count). Returns their count and whether any is
-    /// UNCHECKED.
+    /// Scores every candidate and packs the free ones into `free_local` and `free_score`
+    /// (their scores, negative counted as 0) in arc order (always written, kept by
+    /// advancing the count), without their flags: free is neither taboo nor meeting
+    /// anyone (which leaves it unlocked too). Returns their count and whether any
+    /// candidate is UNCHECKED (meets someone, unlocked), as [`Pass::flag`] would flag it.
     #[inline(always)]
     fn scored<F: Fn(usize, f64) -> f64>(
         &self,
-        (flags, scores, free_local, free_score): (&mut [u8], &mut [f64], &mut [u32], &mut [f64]),
+        (free_local, free_score): (&mut [u32], &mut [f64]),
         score: F,
     ) -> (usize, bool) {
-        let (mut count, mut listed) = (0, 0);
-        for (l, (f, s)) in flags.iter_mut().zip(scores.iter_mut()).enumerate() {
-            let (fl, last) = self.flag(l);
-            *f = fl;
-            listed |= fl;
-            let sc = score(l, last).max(0.0);
-            *s = sc;
+        let (mut count, mut listed) = (0, false);
+        let unlocking = self.lock_bits == 0;
+        for (l, a) in self.hops.iter().enumerate() {
+            let cell = &self.nodes[a.to as usize];
+            let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
+            listed |= meets & ((cell.head == NONE) | unlocking);
             free_local[count] = l as u32;
-            free_score[count] = sc;
-            count += (fl == 0) as usize;
+            free_score[count] = score(l, cell.last).max(0.0);
+            count += (!meets & (a.to != self.prev)) as usize;
         }
-        (count, listed & UNCHECKED != 0)
+        (count, listed)
     }
 }
 
