@@ -922,7 +922,7 @@ impl Builder {
             });
             if ok {
                 let pick = self.replay[c].local as usize;
-                self.commit(problem, policy, m, k0, (i, previous), pick, true);
+                self.commit(problem, policy, m, k0, (i, previous), (pick, true));
                 return;
             }
             // The log no longer applies to this UAV: the policy takes over.
@@ -1001,7 +1001,7 @@ impl Builder {
                 .expect("a task node has at least one edge in a connected graph")
         };
         // Unflagged, the pick is one of the free ones (the roulette's or exploration's).
-        self.commit(problem, policy, m, k0, (i, previous), pick, flagged);
+        self.commit(problem, policy, m, k0, (i, previous), (pick, flagged));
     }
 
     /// Every candidate's flags into `flags`, as [`Pass::packed`] makes them, for the
@@ -1081,7 +1081,8 @@ impl Builder {
     }
 
     /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
-    /// drops from its own flags, logs it, and commits the flight.
+    /// drops from its own flags (`flagged`: they are made; else the pick is free), logs
+    /// it, and commits the flight.
     fn commit<P: Policy + ?Sized>(
         &mut self,
         problem: &Problem,
@@ -1089,8 +1090,7 @@ impl Builder {
         m: usize,
         k0: u32,
         (i, previous): (u32, Option<u32>),
-        pick: usize,
-        flagged: bool,
+        (pick, flagged): (usize, bool),
     ) {
         // Without flags the pick is free: it releases nothing.
         let fl = if flagged {
