@@ -831,10 +831,13 @@ impl Builder {
             let c = problem.instance.step_seconds;
             let now = k0 as f64;
             let out = (&mut self.free_local[..len], &mut self.free_score[..len]);
+            debug_assert!(lin.w.len() == len && lin.r.is_none_or(|r| r.len() == len));
             match lin.r {
                 // The expression of the policy's `score`, term for term: the same bits.
-                Some(r) => pass.scored(out, |l, last| lin.w[l] * ((now - last) * c + r[l])),
-                None => pass.scored(out, |l, _| lin.w[l]),
+                Some(r) => pass.scored(out, lin.w.iter().zip(r), |(w, r), last| {
+                    w * ((now - last) * c + r)
+                }),
+                None => pass.scored(out, lin.w.iter(), |w, _| *w),
             }
         } else {
             pass.packed(&mut self.flags[..len], &mut self.free_local[..len])
@@ -1274,20 +1277,23 @@ impl Pass<'_> {
     /// advancing the count), without their flags: free is neither taboo nor meeting
     /// anyone (which leaves it unlocked too). Returns their count and whether any
     /// candidate is UNCHECKED (meets someone, unlocked), as [`Pass::flag`] would flag it.
+    /// `terms` gives each arc's terms of its score, in order (zipped, not indexed: no
+    /// bounds check per candidate).
     #[inline(always)]
-    fn scored<F: Fn(usize, f64) -> f64>(
+    fn scored<T, F: Fn(T, f64) -> f64>(
         &self,
         (free_local, free_score): (&mut [u32], &mut [f64]),
+        terms: impl Iterator<Item = T>,
         score: F,
     ) -> (usize, bool) {
         let (mut count, mut listed) = (0, false);
         let unlocking = self.lock_bits == 0;
-        for (l, a) in self.hops.iter().enumerate() {
+        for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
             let cell = &self.nodes[a.to as usize];
             let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
             listed |= meets & ((cell.head == NONE) | unlocking);
             free_local[count] = l as u32;
-            free_score[count] = score(l, cell.last).max(0.0);
+            free_score[count] = score(t, cell.last).max(0.0);
             count += (!meets & (a.to != self.prev)) as usize;
         }
         (count, listed)
