@@ -1096,27 +1096,25 @@ impl Builder {
         (pick, flagged): (usize, bool),
     ) {
         // Without flags the pick is free: it releases nothing.
-        let fl = if flagged {
+        if flagged {
             if self.flags[pick] & PENDING != 0 {
                 self.settle(problem, i, k0, m, pick);
             }
-            self.flags[pick]
-        } else {
-            0
-        };
+            let fl = self.flags[pick];
+            self.stats.taboo_released += (fl & 1 != 0) as usize;
+            self.stats.lock_released += (fl & 2 != 0) as usize;
+            let trap = fl & 4 != 0;
+            let forced = fl & 8 != 0;
+            self.stats.lookahead_released += trap as usize;
+            self.stats.forced += forced as usize;
+            if (trap || forced) && self.first_unsafe.is_none() {
+                self.first_unsafe = Some(k0);
+            }
+        }
         let graph = &problem.graph;
         let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
         let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
-        self.stats.taboo_released += (fl & 1 != 0) as usize;
-        self.stats.lock_released += (fl & 2 != 0) as usize;
-        let trap = fl & 4 != 0;
-        let forced = fl & 8 != 0;
-        self.stats.lookahead_released += trap as usize;
-        self.stats.forced += forced as usize;
-        if (trap || forced) && self.first_unsafe.is_none() {
-            self.first_unsafe = Some(k0);
-        }
         self.log.push(Logged {
             step: k0,
             uav: m as u32,
