@@ -748,10 +748,12 @@ impl Builder {
             if k0 as usize >= k {
                 break;
             }
-            // The UAVs arriving now, in index order, gathered without a branch per UAV.
+            // The UAVs arriving now, in index order, gathered without a branch per UAV
+            // (into a slice: a store through the Vec would reload its pointer).
             let mut n = 0;
+            let due = &mut self.due[..];
             for (m, &a) in self.arrive.iter().enumerate() {
-                self.due[n] = m as u32;
+                due[n] = m as u32;
                 n += (a == k0) as usize;
             }
             // Arrivals first, so that every decision of this step sees every visit of it.
