@@ -1,0 +1,50 @@
+//! OMACO constructions one at a time on a scenario file, on one thread: the time of each,
+//! its decisions and repairs, and the time per decision (`docs/performance.md`: where a
+//! large site's time goes). The scale sites come from `omaco-repro`'s `dump_site`.
+//! `cargo run --release -p omaco-solver --example constructions SCENARIO.toml [ANTS]`.
+
+use std::time::Instant;
+
+use omaco_model::Scenario;
+use omaco_solver::colony::ColonyRun;
+use omaco_solver::{Colony, ColonyConfig};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let Some(path) = args.next() else {
+        eprintln!("usage: constructions SCENARIO.toml [ANTS]");
+        std::process::exit(2);
+    };
+    let ants: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(3);
+    let scenario = match Scenario::from_path(std::path::Path::new(&path)) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let problem = scenario.problem().expect("a valid scenario");
+    let planner = Colony::new(ColonyConfig::omaco());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        let mut run = ColonyRun::new(&planner, &problem, 1).expect("a colony run");
+        for z in 0..ants {
+            let t = Instant::now();
+            let costs = run.construct_one(z);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            // The stats after the timing: reading the builder writes its paths.
+            let s = run.builder(z).stats();
+            println!(
+                "ant {z}: {ms:.1} ms, J {:.4}, {} decisions ({:.1} ns each), {} repairs, {} forced",
+                costs.j,
+                s.decisions,
+                ms * 1e6 / s.decisions.max(1) as f64,
+                s.repairs,
+                s.forced
+            );
+        }
+    });
+}

@@ -1,0 +1,159 @@
+//! A policy whose scores are one expression over per-arc tables (`Policy::linear`, the
+//! colony's) is scored inside the builder's first pass over the candidates, which then
+//! writes no flags; other policies go through `score` and the flags. Both must take the
+//! very same decisions: the same log, the same costs to the bit, the same counts, on
+//! random scenarios (trees with dead ends, conflicts, repairs, shared bases), with and
+//! without the lock, the greedy term and a loop horizon, and with scores that are
+//! negative, zero or infinite.
+
+use omaco_graph::Arc;
+use omaco_model::{HorizonMode, Problem, Scenario, SolverTable};
+use omaco_solver::rng;
+use omaco_solver::rules::{Builder, Decision, Linear, Policy};
+use omaco_tests::{RandomScenario, SplitMix64, config, scenario};
+use proptest::prelude::*;
+
+/// Scores `w (f + r)` (greedy) or `w` per arc, from tables; `fused` says whether the
+/// builder is told so (`linear`) or asks `score`.
+struct Table {
+    w: Vec<f64>,
+    r: Vec<f64>,
+    greedy: bool,
+    fused: bool,
+}
+
+impl Policy for Table {
+    fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64 {
+        if self.greedy {
+            self.w[arc_index] * (d.waiting(arc.to) + self.r[arc_index])
+        } else {
+            self.w[arc_index]
+        }
+    }
+
+    fn linear(&self, _uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
+        self.fused.then(|| Linear {
+            w: &self.w[base..base + len],
+            r: self.greedy.then(|| &self.r[base..base + len]),
+        })
+    }
+}
+
+/// Per-arc tables: mostly ordinary positive weights and offsets, sometimes a zero, a
+/// negative score, or a weight large enough to make a score infinite.
+fn tables(arcs: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut g = SplitMix64::new(seed);
+    let w = (0..arcs)
+        .map(|_| match g.below(20) {
+            0 => 0.0,
+            1 => 1e308,
+            2 => -1.0,
+            _ => 0.01 + 10.0 * g.unit(),
+        })
+        .collect();
+    let r = (0..arcs)
+        .map(|_| {
+            if g.chance(0.1) {
+                -1e4
+            } else {
+                100.0 * g.unit()
+            }
+        })
+        .collect();
+    (w, r)
+}
+
+fn problem_of(sc: &RandomScenario, looped: bool) -> Problem {
+    let mut instance = sc.instance.clone();
+    if looped {
+        instance.cost.mode = HorizonMode::Loop;
+    }
+    let scenario = Scenario {
+        name: instance.name.clone(),
+        topology: sc.topology.clone(),
+        complete: false,
+        periods: instance.periods.clone(),
+        segment_length: sc.segment_length,
+        speed: sc.segment_length / instance.step_seconds,
+        starts: instance.starts.iter().map(|&s| s as usize).collect(),
+        shared_start: sc.shared_start,
+        steps: instance.horizon,
+        cost: instance.cost,
+        solver: SolverTable::default(),
+    };
+    Problem {
+        scenario,
+        graph: sc.graph.clone(),
+        instance,
+    }
+}
+
+/// Builds with the fused and the unfused policy from the same stream; panics on the
+/// first difference.
+fn same_both_ways(problem: &Problem, seed: u64, exclusion: bool, greedy: bool) {
+    let (w, r) = tables(problem.graph.arc_count(), seed);
+    let mut fused = Table {
+        w: w.clone(),
+        r: r.clone(),
+        greedy,
+        fused: true,
+    };
+    let mut plain = Table {
+        w,
+        r,
+        greedy,
+        fused: false,
+    };
+    let mut a = Builder::new(problem);
+    let mut b = Builder::new(problem);
+    // Two constructions on each builder: the second reuses the first's buffers.
+    for round in 0..2 {
+        let ca = a.build(
+            problem,
+            &mut fused,
+            exclusion,
+            &mut rng::stream(seed, round, 0),
+        );
+        let cb = b.build(
+            problem,
+            &mut plain,
+            exclusion,
+            &mut rng::stream(seed, round, 0),
+        );
+        let what = format!(
+            "{}, seed {seed}, round {round}, exclusion {exclusion}, greedy {greedy}",
+            problem.instance.name
+        );
+        assert_eq!(a.log(), b.log(), "{what}: the decisions differ");
+        assert_eq!(a.stats(), b.stats(), "{what}: the counts differ");
+        assert_eq!(ca.j.to_bits(), cb.j.to_bits(), "{what}: J differs");
+        assert_eq!(ca.j1.to_bits(), cb.j1.to_bits(), "{what}: J1 differs");
+        assert_eq!(a.flat_paths(), b.flat_paths(), "{what}: the paths differ");
+    }
+}
+
+proptest! {
+    #![proptest_config(config(192))]
+
+    #[test]
+    fn the_fused_pass_decides_as_the_policy_scores(
+        sc in scenario(),
+        seed in any::<u64>(),
+        exclusion in any::<bool>(),
+        greedy in any::<bool>(),
+        looped in any::<bool>(),
+    ) {
+        same_both_ways(&problem_of(&sc, looped), seed, exclusion, greedy);
+    }
+}
+
+#[test]
+fn the_fused_pass_decides_as_the_policy_scores_on_the_paper_scenarios() {
+    for name in ["paper-complete-10", "paper-incomplete-15"] {
+        let problem = Scenario::builtin(name).unwrap().problem().unwrap();
+        for seed in 1..=4 {
+            same_both_ways(&problem, seed, true, true);
+            same_both_ways(&problem, seed, false, seed % 2 == 0);
+        }
+    }
+}
