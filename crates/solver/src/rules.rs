@@ -829,11 +829,18 @@ impl Builder {
             prev,
             lock_bits,
         };
+        // Without the lock, a candidate someone flies to must be checked: most decisions
+        // check one, so the pass makes the flags and keeps every score for them.
+        let flagging = !scored || !exclusion;
         let (count, listed_any) = if let Some(lin) = linear {
             let c = problem.instance.step_seconds;
             let now = k0 as f64;
-            let out = (&mut self.free_local[..len], &mut self.free_score[..len]);
             debug_assert!(lin.w.len() == len && lin.r.is_none_or(|r| r.len() == len));
+            let out = (
+                &mut self.free_local[..len],
+                &mut self.free_score[..len],
+                flagging.then(|| (&mut self.flags[..len], &mut self.scores[..len])),
+            );
             match lin.r {
                 // The expression of the policy's `score`, term for term: the same bits.
                 Some(r) => pass.scored(out, lin.w.iter().zip(r), |(w, r), last| {
@@ -846,15 +853,15 @@ impl Builder {
         };
         // Whether `flags` holds this decision's flags, and `scores` every candidate's
         // score, non-negative.
-        let mut flagged = !scored;
-        let mut every = false;
+        let mut flagged = flagging;
+        let mut every = scored && flagging;
         let count = if listed_any {
             if !flagged {
                 self.flag_all(base, len, prev, lock_bits);
                 flagged = true;
             }
             self.check_listed(arcs, base, i, k0, m);
-            if scored {
+            if scored && !every {
                 // The pass packed the scores of the free ones only: those of the checked
                 // ones that are free after all come from the policy (the same bits).
                 let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
@@ -1274,19 +1281,42 @@ impl Pass<'_> {
 
     /// Scores every candidate and packs the free ones into `free_local` and `free_score`
     /// (their scores, negative counted as 0) in arc order (always written, kept by
-    /// advancing the count), without their flags: free is neither taboo nor meeting
-    /// anyone (which leaves it unlocked too). Returns their count and whether any
-    /// candidate is UNCHECKED (meets someone, unlocked), as [`Pass::flag`] would flag it.
-    /// `terms` gives each arc's terms of its score, in order (zipped, not indexed: no
-    /// bounds check per candidate).
+    /// advancing the count). Returns their count and whether any candidate is UNCHECKED
+    /// (meets someone, unlocked), as [`Pass::flag`] would flag it. With `flagged`, every
+    /// candidate's flags and score are kept too; without, free is neither taboo nor
+    /// meeting anyone (which leaves it unlocked too), and no flag is written. `terms`
+    /// gives each arc's terms of its score, in order (zipped, not indexed: no bounds check
+    /// per candidate).
     #[inline(always)]
     fn scored<T, F: Fn(T, f64) -> f64>(
         &self,
-        (free_local, free_score): (&mut [u32], &mut [f64]),
+        (free_local, free_score, flagged): (
+            &mut [u32],
+            &mut [f64],
+            Option<(&mut [u8], &mut [f64])>,
+        ),
         terms: impl Iterator<Item = T>,
         score: F,
     ) -> (usize, bool) {
         let (mut count, mut listed) = (0, false);
+        if let Some((flags, scores)) = flagged {
+            for (((l, f), s), t) in flags
+                .iter_mut()
+                .enumerate()
+                .zip(scores.iter_mut())
+                .zip(terms)
+            {
+                let (fl, last) = self.flag(l);
+                *f = fl;
+                listed |= fl & UNCHECKED != 0;
+                let sc = score(t, last).max(0.0);
+                *s = sc;
+                free_local[count] = l as u32;
+                free_score[count] = sc;
+                count += (fl == 0) as usize;
+            }
+            return (count, listed);
+        }
         let unlocking = self.lock_bits == 0;
         for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
             let cell = &self.nodes[a.to as usize];
