@@ -9,7 +9,7 @@ use omaco_model::Problem;
 use serde_json::{Value, json};
 
 use super::{Rollout, Rollouts};
-use crate::rules::{Decision, Policy, Selection};
+use crate::rules::{Decision, Linear, Policy, Selection};
 use crate::{Error, Outcome};
 
 /// Which chain.
@@ -70,6 +70,14 @@ impl Policy for Transition<'_> {
     #[inline]
     fn score(&mut self, _d: &Decision<'_>, arc_index: usize, _arc: &Arc) -> f64 {
         self.p[arc_index]
+    }
+
+    /// The probabilities are a per-arc table: scored in the builder's pass.
+    fn linear(&self, _uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
+        Some(Linear {
+            w: &self.p[base..base + len],
+            r: None,
+        })
     }
 }
 
