@@ -285,6 +285,21 @@ impl Discretised {
         self.arc_offsets[i as usize] as usize
     }
 
+    /// The harmonic mean of the steps (segments) of the arcs, 1 for a graph without arcs:
+    /// fewer than a UAV picking its arcs at random flies between two task nodes (their
+    /// arithmetic mean), about what planners that prefer short arcs fly (8.6 against the
+    /// 8.9 of an `omaco` plan on the largest scale case). For estimates of the visits.
+    pub fn mean_arc_steps(&self) -> f64 {
+        let (mut arcs, mut rate) = (0.0, 0.0);
+        for i in 0..self.task_count() as u32 {
+            for a in self.arcs(i) {
+                arcs += 1.0;
+                rate += 1.0 / f64::from(a.segments.max(1));
+            }
+        }
+        if rate > 0.0 { arcs / rate } else { 1.0 }
+    }
+
     /// Total number of arcs (2 per edge of G).
     pub fn arc_count(&self) -> usize {
         self.arcs.len()

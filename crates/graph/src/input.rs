@@ -4,7 +4,7 @@
 //! type checked on the open descriptor (no race with a swap of the path) before any read.
 
 use std::fs::File;
-use std::io::{self, Read};
+use std::io::{self, Read, Seek, SeekFrom};
 use std::path::Path;
 
 /// Scenario and map files larger than this are refused (a 300 × 300 grid map is ~10 MB).
@@ -16,6 +16,24 @@ pub const MAX_TEXT_BYTES: u64 = 64 * 1024 * 1024;
 /// which); `FileTooLarge` over the limit; `InvalidData` for text that is not UTF-8; and
 /// whatever opening the file gives (`NotFound`, `PermissionDenied`).
 pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
+    let mut text = String::new();
+    open_limited(path, limit)?.read_to_string(&mut text)?;
+    Ok(text)
+}
+
+/// A regular file read through a limit: reading past `limit` bytes fails with
+/// `FileTooLarge`, whatever the length was when it was opened (it may grow while read, or
+/// be 0 for /proc files). For readers that parse as they read instead of holding the text.
+#[derive(Debug)]
+pub struct Limited {
+    file: File,
+    limit: u64,
+    read: u64,
+}
+
+/// Opens `path` for reading at most `limit` bytes, with the checks and errors of
+/// [`read_text`] but for UTF-8, which is the parser's to check.
+pub fn open_limited(path: &Path, limit: u64) -> io::Result<Limited> {
     let file = match open_nonblocking(path) {
         Ok(f) => f,
         // A socket cannot be opened at all (ENXIO): say what it is, not why open failed.
@@ -37,14 +55,38 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
     if meta.len() > limit {
         return Err(too_large(limit));
     }
-    // The length may grow while reading (or be 0 for /proc files): read at most limit + 1.
-    let mut text = String::new();
-    file.take(limit.saturating_add(1))
-        .read_to_string(&mut text)?;
-    if text.len() as u64 > limit {
-        return Err(too_large(limit));
+    Ok(Limited {
+        file,
+        limit,
+        read: 0,
+    })
+}
+
+impl Limited {
+    /// The same file from its first byte, with the whole limit again (a second pass).
+    pub fn again(&self) -> io::Result<Limited> {
+        let mut file = self.file.try_clone()?;
+        file.seek(SeekFrom::Start(0))?;
+        Ok(Limited {
+            file,
+            limit: self.limit,
+            read: 0,
+        })
     }
-    Ok(text)
+}
+
+impl Read for Limited {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        // One byte past the limit is read to tell a file of exactly `limit` bytes from a
+        // longer one.
+        let room = (self.limit + 1 - self.read).min(buf.len() as u64) as usize;
+        let n = self.file.read(&mut buf[..room])?;
+        self.read += n as u64;
+        if self.read > self.limit {
+            return Err(too_large(self.limit));
+        }
+        Ok(n)
+    }
 }
 
 fn not_regular(meta: &std::fs::Metadata) -> io::Error {
@@ -57,8 +99,37 @@ fn not_regular(meta: &std::fs::Metadata) -> io::Error {
 fn too_large(limit: u64) -> io::Error {
     io::Error::new(
         io::ErrorKind::FileTooLarge,
-        format!("larger than the limit of {} MiB", limit / (1024 * 1024)),
+        format!("larger than the limit of {}", size_text(limit)),
     )
+}
+
+/// `64 MiB`, `1 GiB`, or `1000 bytes` where the size is no whole number of either.
+pub fn size_text(bytes: u64) -> String {
+    const MIB: u64 = 1024 * 1024;
+    match bytes {
+        0 => "0 bytes".to_string(),
+        b if b % (1024 * MIB) == 0 => format!("{} GiB", b / (1024 * MIB)),
+        b if b % MIB == 0 => format!("{} MiB", b / MIB),
+        b => format!("{b} bytes"),
+    }
+}
+
+/// Bytes in binary units, rounded for a message: `512 MiB`, `2.7 GiB`, `3.1e6 TiB`.
+pub fn size_approx(b: f64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = b;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if v >= 1e4 {
+        format!("{v:.1e} {}", UNITS[u])
+    } else if v >= 10.0 || u == 0 {
+        format!("{v:.0} {}", UNITS[u])
+    } else {
+        format!("{v:.1} {}", UNITS[u])
+    }
 }
 
 #[cfg(unix)]
@@ -127,6 +198,29 @@ mod tests {
             read_text(&p, 5).unwrap_err().kind(),
             io::ErrorKind::InvalidData
         );
+        // A limited read stops one byte past the limit.
+        std::fs::write(&p, "0123456789").unwrap();
+        let mut all = Vec::new();
+        let file = open_limited(&p, 10).unwrap();
+        file.again().unwrap().read_to_end(&mut all).unwrap();
+        assert_eq!(all, b"0123456789");
+        // Opened under a limit it fits, then grown past it: refused while reading.
+        let mut f = open_limited(&p, 11).unwrap();
+        std::fs::write(&p, "0123456789ab").unwrap();
+        let e = f.read_to_end(&mut Vec::new()).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::FileTooLarge);
+        assert_eq!(e.to_string(), "larger than the limit of 11 bytes");
+        // A second pass starts again from the first byte, with the whole limit.
+        let mut f = open_limited(&p, 12).unwrap();
+        let mut first = [0u8; 4];
+        f.read_exact(&mut first).unwrap();
+        let mut again = Vec::new();
+        f.again().unwrap().read_to_end(&mut again).unwrap();
+        assert_eq!(again, b"0123456789ab");
+        let e = open_limited(&p, 11).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::FileTooLarge);
+        assert_eq!(size_text(64 * 1024 * 1024), "64 MiB");
+        assert_eq!(size_text(2 << 30), "2 GiB");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -2,7 +2,7 @@
 //! of a solved plan. It carries the discretised graph, the paths and the claimed costs, so
 //! that any program can check a plan from the file alone.
 
-use std::io::Write;
+use std::io::{BufRead, Read, Write};
 use std::path::Path;
 
 use omaco_graph::Adjacency;
@@ -41,6 +41,20 @@ pub enum PlanFileError {
         path: String,
         key: String,
         message: String,
+    },
+    /// Counted before it is parsed ([`MAX_PLAN_MEMORY`]).
+    #[error(
+        "{path}: reading this plan file could take up to {} of memory (limit {}): \
+         {positions} positions and {values} other values",
+        omaco_graph::input::size_approx(*need as f64),
+        omaco_graph::input::size_text(*limit)
+    )]
+    TooMuch {
+        path: String,
+        need: u64,
+        limit: u64,
+        positions: u64,
+        values: u64,
     },
 }
 
@@ -942,62 +956,71 @@ impl PlanFile {
     /// skipping every value without storing it, so that a path far longer than the
     /// horizon is refused before it is allocated.
     pub fn from_json_str(text: &str, path: &str) -> Result<Self, PlanFileError> {
-        // serde would read an array as a struct, field by field (`[1, 2]` as format 1).
-        if text.trim_start().starts_with('[') {
-            return Err(PlanFileError::Json {
-                path: path.to_string(),
-                line: 1,
-                column: 1,
-                message: "a JSON array; a plan file is one JSON object".into(),
-            });
-        }
-        // Read the format first so that another version gets its own message.
-        if let Ok(shape) = serde_json::from_str::<Shape>(text) {
-            if let Some(f) = &shape.format
-                && f.as_str() != Some(FORMAT)
-            {
-                return Err(PlanFileError::Format {
-                    path: path.to_string(),
-                    found: f
-                        .as_str()
-                        .map(str::to_string)
-                        .unwrap_or_else(|| f.to_string()),
-                });
-            }
-            if let (Some(horizon), Some(uavs)) = (shape.horizon, &shape.uavs) {
-                for (m, u) in uavs.iter().enumerate() {
-                    if let Some(len) = u.path.0
-                        && len as u64 > horizon
-                    {
-                        return Err(PlanFileError::Invalid {
-                            path: path.to_string(),
-                            key: format!("uavs[{m}].path"),
-                            message: format!(
-                                "{len} positions, more than the horizon of {horizon} steps"
-                            ),
-                        });
-                    }
-                }
-            }
-        }
-        serde_json::from_str(text).map_err(|e| PlanFileError::Json {
-            path: path.to_string(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })
+        Self::parse(|| Ok(text.as_bytes()), path, MAX_PLAN_MEMORY)
     }
 
+    /// Reads the plan file at `path`, at most [`MAX_PLAN_BYTES`] of it.
     pub fn read(path: &Path) -> Result<Self, PlanFileError> {
+        Self::read_limited(path, MAX_PLAN_BYTES, MAX_PLAN_MEMORY)
+    }
+
+    /// [`PlanFile::read`] under other limits: at most `bytes` of text, parsed into at
+    /// most `memory` by [`Tally::bytes`]. The text is parsed as it is read, in the two
+    /// passes of [`PlanFile::from_json_str`], and never held whole: a file near the limit
+    /// would otherwise hold its text and the plan parsed from it at once.
+    pub fn read_limited(path: &Path, bytes: u64, memory: u64) -> Result<Self, PlanFileError> {
         let name = path.display().to_string();
-        let text = omaco_graph::input::read_text(path, MAX_PLAN_BYTES).map_err(|source| {
-            PlanFileError::Io {
+        let file =
+            omaco_graph::input::open_limited(path, bytes).map_err(|source| PlanFileError::Io {
                 path: name.clone(),
                 source,
+            })?;
+        Self::parse(|| file.again(), &name, memory)
+    }
+
+    /// The two passes over a text that `open` gives from its first byte at each call.
+    fn parse<R: Read>(
+        mut open: impl FnMut() -> std::io::Result<R>,
+        path: &str,
+        memory: u64,
+    ) -> Result<Self, PlanFileError> {
+        let io = |source| PlanFileError::Io {
+            path: path.to_string(),
+            source,
+        };
+        let json = |e: serde_json::Error| {
+            if e.is_io() {
+                // Over the limit, or the disk failed: the file's fault is not its syntax.
+                io(e.into())
+            } else {
+                PlanFileError::Json {
+                    path: path.to_string(),
+                    line: e.line(),
+                    column: e.column(),
+                    message: e.to_string(),
+                }
             }
-        })?;
-        // A byte-order mark (some Windows editors write one) is not JSON; TOML allows it.
-        Self::from_json_str(text.strip_prefix('\u{feff}').unwrap_or(&text), &name)
+        };
+        let (shape, counted) = Shape::of(open().map_err(io)?).map_err(io)?;
+        match counted {
+            Ok(()) => {
+                // serde would read an array as a struct, field by field (`[1, 2]` as format 1).
+                if shape.array {
+                    return Err(PlanFileError::Json {
+                        path: path.to_string(),
+                        line: 1,
+                        column: 1,
+                        message: "a JSON array; a plan file is one JSON object".into(),
+                    });
+                }
+                shape.check(path, memory)?;
+            }
+            Err(e) if e.is_io() => return Err(json(e)),
+            // The full parse reports what is wrong, where: it stops there too, holding at
+            // most what was counted before.
+            Err(_) => shape.check_memory(path, memory)?,
+        }
+        serde_json::from_reader(text_start(open().map_err(io)?).map_err(io)?).map_err(json)
     }
 
     pub fn to_json_string(&self) -> String {
@@ -1202,64 +1225,432 @@ fn diff_value(at: String, said: &Value, again: &Value, out: &mut Vec<String>) {
     }
 }
 
-/// What the first pass of [`PlanFile::from_json_str`] reads; every other value is skipped
-/// unstored. A field of another type than expected is left to the full parse to report.
-#[derive(Deserialize)]
-struct Shape {
-    #[serde(default, deserialize_with = "lenient")]
-    format: Option<Value>,
-    #[serde(default, deserialize_with = "lenient")]
-    horizon: Option<u64>,
-    #[serde(default, deserialize_with = "lenient")]
-    uavs: Option<Vec<ShapeUav>>,
-}
-
-#[derive(Deserialize)]
-struct ShapeUav {
-    #[serde(default)]
-    path: Counted,
-}
-
-/// `Some(value)` when it reads as `T`, else `None` (the value is skipped either way).
-fn lenient<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-    T: Deserialize<'de>,
-{
-    // Buffering through `Value` would allocate what the pass avoids; `T` is small here
-    // except for `uavs`, whose paths are only counted.
-    Ok(T::deserialize(d).ok())
-}
-
-/// The number of entries of a JSON array, counted without storing them; `None` when the
-/// value is not an array.
+/// What the first pass of [`PlanFile::parse`] reads: the format, the horizon, the longest
+/// path, and a count of every value the full parse will store ([`Tally`]). Values of keys a
+/// plan file does not have are skipped uncounted (the full parse skips them too).
 #[derive(Default)]
-struct Counted(Option<usize>);
+struct Shape {
+    /// The text is a JSON array.
+    array: bool,
+    format: Option<String>,
+    horizon: Option<u64>,
+    /// The longest path (the first of them) and its length.
+    longest: Option<(usize, u64)>,
+    tally: Tally,
+}
 
-impl<'de> Deserialize<'de> for Counted {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> serde::de::Visitor<'de> for V {
-            type Value = Counted;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("an array")
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> Result<Counted, A::Error> {
-                let mut n = 0usize;
-                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
-                    n += 1;
-                }
-                Ok(Counted(Some(n)))
-            }
-        }
-        d.deserialize_seq(V)
+/// What the values of a text hold once parsed.
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+struct Tally {
+    /// Entries of `uavs[*].path`.
+    positions: u64,
+    /// Every other value, each key of an object included.
+    values: u64,
+    /// Bytes of the strings among them.
+    string_bytes: u64,
+}
+
+impl Tally {
+    /// An upper bound on the bytes the parsed values hold: a position is a `u32` in a `Vec`
+    /// that may have grown to twice its length; any other value at most a
+    /// `serde_json::Value` (32 bytes, the largest of what the fields hold per value) in a
+    /// `Vec` or a map that may be half empty; a string its bytes besides. `[0,0,...]` in a
+    /// free-form claim is 2 bytes of text a value: this is what a byte limit alone misses.
+    fn bytes(&self) -> u64 {
+        self.positions
+            .saturating_mul(8)
+            .saturating_add(self.values.saturating_mul(64))
+            .saturating_add(self.string_bytes)
     }
 }
-/// Plan files larger than this are refused when read (M × K = 10⁷ entries is ~160 MB).
-pub const MAX_PLAN_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Plan files larger than this are refused when read: 1 GiB, over twice the largest scale
+/// case's file (10,000 task nodes, 200 UAVs, K = 100,000: 2·10⁷ positions, 453 MB), which
+/// `solve` refuses to write above ([`estimated_bytes`]).
+pub const MAX_PLAN_BYTES: u64 = 1024 * 1024 * 1024;
+
+/// An estimate, made before there is a plan, of the bytes [`PlanFile::write`] writes for
+/// a plan of `horizon` steps on the site and fleet of `instance` (its own horizon, or a
+/// continued one), whose UAVs reach a task node every `steps_per_visit` steps on average
+/// (the metrics grow with the visits). Nodes, edges and positions are counted as
+/// their lines of the layout, coordinates at their shortest text and every position at
+/// the width of the largest node index; a visit as its lines in `per_node` and
+/// `idleness` (40 bytes, for periods of five or six digits), a task node and a UAV as
+/// their fixed entries in the metrics (1,500 and 2,000 bytes; the intruder's figures make
+/// a node's entries vary from 700 to 2,400 bytes). It errs high where the periods are
+/// short numbers: 3 % over the file of the largest scale case (453 MB), 28 % over that of
+/// a grid of one-segment edges.
+pub fn estimated_bytes(instance: &Instance, horizon: usize, steps_per_visit: f64) -> u64 {
+    let digits = |n: u64| u64::from(n.checked_ilog10().unwrap_or(0)) + 1;
+    // serde_json's shortest text of a coordinate (`38204.0`), counted without a string.
+    let number = |x: f64| {
+        let mut w = Width(0);
+        let _ = std::fmt::Write::write_fmt(&mut w, format_args!("{x:?}"));
+        w.0
+    };
+    let n = instance.node_count() as u64;
+    let mut bytes = 0;
+    for (v, p) in instance.positions.iter().enumerate() {
+        let i = v as u64;
+        // `{`, index, label, kind, x, y and `},` lines: 99 bytes of keys and indentation.
+        bytes += 99 + digits(i) + number(p[0]) + number(p[1]);
+        bytes += match instance.labels.get(v) {
+            Some(label) => label.len() as u64 + 21,
+            None => 1 + digits(i - instance.task_count as u64),
+        };
+        for &u in instance.adjacency.neighbours(v as u32) {
+            if u as usize > v {
+                bytes += 28 + digits(i) + digits(u64::from(u));
+            }
+        }
+    }
+    let steps = instance.uav_count() as u64 * horizon as u64;
+    bytes += steps * (10 + digits(n.saturating_sub(1)));
+    let visits = steps as f64 / steps_per_visit.max(1.0);
+    bytes += (40.0 * visits) as u64;
+    bytes += 1_500 * instance.task_count as u64 + 2_000 * instance.uav_count() as u64;
+    bytes
+}
+
+/// Counts the bytes written to it.
+struct Width(u64);
+
+impl std::fmt::Write for Width {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        self.0 += s.len() as u64;
+        Ok(())
+    }
+}
+
+/// The most memory the parse of a plan file may take, by [`Tally::bytes`] (4 GiB, the
+/// memory limit of a run and of its metrics): a file `omaco` writes is estimated at about
+/// 2 bytes a byte of its text, and holds less than one.
+pub const MAX_PLAN_MEMORY: u64 = 4 * 1024 * 1024 * 1024;
+
+impl Shape {
+    /// The first pass over a text, and how it ended: an error leaves what was read before
+    /// it (the only error from reading the text itself is that of opening it).
+    fn of<R: Read>(r: R) -> std::io::Result<(Shape, serde_json::Result<()>)> {
+        let mut shape = Shape::default();
+        let mut de = serde_json::Deserializer::from_reader(text_start(r)?);
+        let ended = serde::de::DeserializeSeed::deserialize(ShapeOf(&mut shape), &mut de)
+            .and_then(|()| de.end());
+        Ok((shape, ended))
+    }
+
+    /// Another format, a path longer than the horizon, or a parse too large to make.
+    fn check(&self, path: &str, memory: u64) -> Result<(), PlanFileError> {
+        if let Some(f) = &self.format
+            && f != FORMAT
+        {
+            return Err(PlanFileError::Format {
+                path: path.to_string(),
+                found: f.clone(),
+            });
+        }
+        if let (Some(horizon), Some((m, len))) = (self.horizon, self.longest)
+            && len > horizon
+        {
+            return Err(PlanFileError::Invalid {
+                path: path.to_string(),
+                key: format!("uavs[{m}].path"),
+                message: format!("{len} positions, more than the horizon of {horizon} steps"),
+            });
+        }
+        self.check_memory(path, memory)
+    }
+
+    fn check_memory(&self, path: &str, memory: u64) -> Result<(), PlanFileError> {
+        let need = self.tally.bytes();
+        if need > memory {
+            return Err(PlanFileError::TooMuch {
+                path: path.to_string(),
+                need,
+                limit: memory,
+                positions: self.tally.positions,
+                values: self.tally.values,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A text read from its first byte, a byte-order mark skipped (some Windows editors write
+/// one; it is not JSON, though TOML allows it).
+fn text_start<R: Read>(r: R) -> std::io::Result<std::io::BufReader<R>> {
+    let mut r = std::io::BufReader::with_capacity(1 << 16, r);
+    if r.fill_buf()?.starts_with("\u{feff}".as_bytes()) {
+        r.consume(3);
+    }
+    Ok(r)
+}
+
+/// Keys of a plan file, read without storing them.
+enum Key {
+    Format,
+    Horizon,
+    Uavs,
+    /// A key the full parse stores.
+    Stored,
+    /// A key of a UAV, not of the file.
+    Path,
+    Other,
+}
+
+impl<'de> Deserialize<'de> for Key {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Key;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a key")
+            }
+            fn visit_str<E: serde::de::Error>(self, k: &str) -> Result<Key, E> {
+                Ok(match k {
+                    "format" => Key::Format,
+                    "horizon" => Key::Horizon,
+                    "uavs" => Key::Uavs,
+                    "path" => Key::Path,
+                    "scenario" | "planner" | "step_seconds" | "weight" | "reading" | "nodes"
+                    | "edges" | "metrics" | "history" | "operations" => Key::Stored,
+                    _ => Key::Other,
+                })
+            }
+        }
+        d.deserialize_str(V)
+    }
+}
+
+/// A visitor that is its own seed, read by `$how`.
+macro_rules! self_seed {
+    ($t:ident, $v:ty, $how:ident) => {
+        impl<'de> serde::de::DeserializeSeed<'de> for $t<'_> {
+            type Value = $v;
+            fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<$v, D::Error> {
+                d.$how(self)
+            }
+        }
+    };
+}
+
+/// Reads a whole text into a [`Shape`]. Anything but an object or an array is an error
+/// here (the full parse names its type), as is a `uavs` that is not an array of objects:
+/// what was counted until then is what the full parse can hold before it fails there.
+struct ShapeOf<'a>(&'a mut Shape);
+
+self_seed!(ShapeOf, (), deserialize_any);
+
+impl<'de> serde::de::Visitor<'de> for ShapeOf<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a plan file")
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        let s = self.0;
+        while let Some(key) = map.next_key::<Key>()? {
+            let probe = Probe {
+                tally: &mut s.tally,
+                depth: 1,
+            };
+            match key {
+                Key::Format => s.format = map.next_value_seed(probe)?.rendered(),
+                Key::Horizon => {
+                    s.horizon = match map.next_value_seed(probe)? {
+                        Scalar::U64(h) => Some(h),
+                        _ => None,
+                    };
+                }
+                Key::Uavs => map.next_value_seed(Uavs(&mut *s))?,
+                Key::Stored => {
+                    map.next_value_seed(probe)?;
+                }
+                Key::Path | Key::Other => {
+                    map.next_value::<serde::de::IgnoredAny>()?;
+                }
+            }
+        }
+        Ok(())
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        self.0.array = true;
+        while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {}
+        Ok(())
+    }
+}
+
+/// A value as the first pass keeps it: a string or a count whole, anything else counted
+/// and rendered, short, for a message.
+enum Scalar {
+    Null,
+    Str(String),
+    U64(u64),
+    Other(String),
+}
+
+impl Scalar {
+    /// The value as a message shows it (`null` as absent).
+    fn rendered(self) -> Option<String> {
+        match self {
+            Scalar::Null => None,
+            Scalar::Str(s) | Scalar::Other(s) => Some(s),
+            Scalar::U64(n) => Some(n.to_string()),
+        }
+    }
+}
+
+/// serde_json refuses the 128th array or object nested in one another; so does the full
+/// parse, but for values it skips, which it skips at any depth.
+const MAX_DEPTH: usize = 127;
+
+/// Reads a value as a [`Scalar`], counting it and what it holds into a [`Tally`]; `depth`
+/// arrays and objects hold it. Nested deeper than the full parse can store, a value is
+/// skipped (and counted as one).
+struct Probe<'a> {
+    tally: &'a mut Tally,
+    depth: usize,
+}
+
+impl Probe<'_> {
+    fn inner(&mut self) -> Probe<'_> {
+        Probe {
+            tally: &mut *self.tally,
+            depth: self.depth + 1,
+        }
+    }
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for Probe<'_> {
+    type Value = Scalar;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<Scalar, D::Error> {
+        if self.depth >= MAX_DEPTH {
+            self.tally.values += 1;
+            d.deserialize_ignored_any(serde::de::IgnoredAny)?;
+            return Ok(Scalar::Other("...".into()));
+        }
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for Probe<'_> {
+    type Value = Scalar;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("any value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        Ok(Scalar::Other(v.to_string()))
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        Ok(Scalar::Other(v.to_string()))
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        Ok(Scalar::U64(v))
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        Ok(Scalar::Other(Value::from(v).to_string()))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        self.tally.string_bytes += v.len() as u64;
+        Ok(Scalar::Str(v.to_string()))
+    }
+    fn visit_unit<E>(self) -> Result<Scalar, E> {
+        self.tally.values += 1;
+        Ok(Scalar::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(mut self, mut seq: A) -> Result<Scalar, A::Error> {
+        self.tally.values += 1;
+        while seq.next_element_seed(self.inner())?.is_some() {}
+        Ok(Scalar::Other("[...]".into()))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(mut self, mut map: A) -> Result<Scalar, A::Error> {
+        self.tally.values += 1;
+        while map.next_key_seed(self.inner())?.is_some() {
+            map.next_value_seed(self.inner())?;
+        }
+        Ok(Scalar::Other("{...}".into()))
+    }
+}
+
+/// The `uavs` array: the length of each path (its entries counted as positions, skipped
+/// unstored: the full parse refuses any that is not a number), every other value counted.
+struct Uavs<'a>(&'a mut Shape);
+
+self_seed!(Uavs, (), deserialize_seq);
+
+impl<'de> serde::de::Visitor<'de> for Uavs<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("the UAVs")
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        let s = self.0;
+        s.tally.values += 1;
+        let mut m = 0;
+        while seq.next_element_seed(Uav { shape: &mut *s, m })?.is_some() {
+            m += 1;
+        }
+        Ok(())
+    }
+}
+
+/// The `m`-th entry of `uavs`.
+struct Uav<'a> {
+    shape: &'a mut Shape,
+    m: usize,
+}
+
+self_seed!(Uav, (), deserialize_map);
+
+impl<'de> serde::de::Visitor<'de> for Uav<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a UAV")
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        let Uav { shape, m } = self;
+        shape.tally.values += 1;
+        while let Some(key) = map.next_key::<Key>()? {
+            shape.tally.values += 1;
+            if matches!(key, Key::Path) {
+                let len = map.next_value_seed(Positions(&mut shape.tally))?;
+                if shape.longest.is_none_or(|(_, l)| len > l) {
+                    shape.longest = Some((m, len));
+                }
+            } else {
+                map.next_value_seed(Probe {
+                    tally: &mut shape.tally,
+                    depth: 3,
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A path: its entries counted as positions and skipped unstored (the full parse refuses
+/// any that is not a number).
+struct Positions<'a>(&'a mut Tally);
+
+self_seed!(Positions, u64, deserialize_seq);
+
+impl<'de> serde::de::Visitor<'de> for Positions<'_> {
+    type Value = u64;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a path")
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<u64, A::Error> {
+        let mut n = 0;
+        while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+            n += 1;
+        }
+        self.0.positions += n;
+        Ok(n)
+    }
+}
 
 /// Writes `bytes` to a temporary file in the target's folder and renames it over `path`.
 ///
@@ -1422,6 +1813,111 @@ mod tests {
             params: Map::new(),
         };
         PlanFile::new(&instance, &plan, info, 0)
+    }
+
+    #[test]
+    fn the_byte_limit_holds_to_the_byte_and_names_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.json");
+        let text = tiny_file().to_json_string();
+        std::fs::write(&path, &text).unwrap();
+        let n = text.len() as u64;
+        let back = PlanFile::read_limited(&path, n, MAX_PLAN_MEMORY).unwrap();
+        assert_eq!(back, tiny_file());
+        let e = PlanFile::read_limited(&path, n - 1, MAX_PLAN_MEMORY).unwrap_err();
+        match &e {
+            PlanFileError::Io { source, .. } => {
+                assert_eq!(source.kind(), std::io::ErrorKind::FileTooLarge)
+            }
+            other => panic!("{other:?}"),
+        }
+        let message = e.to_string();
+        assert_eq!(
+            message,
+            format!(
+                "{}: larger than the limit of {} bytes",
+                path.display(),
+                n - 1
+            )
+        );
+        // The limit of every reader: a file of the largest scale case (453 MB) is read.
+        const { assert!(MAX_PLAN_BYTES >= 2 * 453_678_171) };
+    }
+
+    #[test]
+    fn the_memory_of_a_parse_is_bounded_before_it_is_made() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.json");
+        let mut file = tiny_file();
+        let text = file.to_json_string();
+        let (shape, ended) = Shape::of(text.as_bytes()).unwrap();
+        ended.unwrap();
+        // 5 positions; the rest are values, keys included.
+        assert_eq!(shape.tally.positions, 5);
+        let need = shape.tally.bytes();
+        std::fs::write(&path, &text).unwrap();
+        assert!(PlanFile::read_limited(&path, MAX_PLAN_BYTES, need).is_ok());
+        let e = PlanFile::read_limited(&path, MAX_PLAN_BYTES, need - 1).unwrap_err();
+        assert!(matches!(e, PlanFileError::TooMuch { .. }), "{e:?}");
+        // Small numbers in a free-form claim: 2 bytes of text, 32 bytes each once parsed.
+        file.metrics.idleness = Some(Value::from(vec![0; 100_000]));
+        let text = file.to_json_string().replace(['\n', ' '], "");
+        std::fs::write(&path, &text).unwrap();
+        let (shape2, ended) = Shape::of(text.as_bytes()).unwrap();
+        ended.unwrap();
+        assert!(shape2.tally.values > 100_000, "{:?}", shape2.tally);
+        assert!(shape2.tally.bytes() > 64 * 100_000);
+        let limit = 1024 * 1024;
+        let e = PlanFile::read_limited(&path, MAX_PLAN_BYTES, limit).unwrap_err();
+        let message = e.to_string();
+        assert!(
+            message.starts_with(&format!("{}: reading this plan file", path.display()))
+                && message.contains("(limit 1 MiB)")
+                && message.contains("5 positions and 100"),
+            "{message}"
+        );
+        assert!(PlanFile::read_limited(&path, MAX_PLAN_BYTES, 64 * limit).is_ok());
+    }
+
+    #[test]
+    fn a_failed_first_pass_still_bounds_the_parse() {
+        // A `uavs` that is not an array ends the first pass; what came before is counted,
+        // and the full parse names the error.
+        let mut file = tiny_file();
+        file.metrics.idleness = Some(Value::from(vec![0; 10_000]));
+        let mut v = serde_json::to_value(&file).unwrap();
+        let text = serde_json::to_string(&v).unwrap();
+        let idle = text.find("\"idleness\"").unwrap();
+        let uavs = text.find("\"uavs\"").unwrap();
+        // serde_json writes keys in order: metrics (with idleness) before uavs.
+        assert!(idle < uavs);
+        v["uavs"] = Value::from(7);
+        let text = serde_json::to_string(&v).unwrap();
+        let e = PlanFile::parse(|| Ok(text.as_bytes()), "x.json", 64 * 1024).unwrap_err();
+        assert!(matches!(e, PlanFileError::TooMuch { .. }), "{e:?}");
+        let e = PlanFile::parse(|| Ok(text.as_bytes()), "x.json", MAX_PLAN_MEMORY).unwrap_err();
+        assert!(e.to_string().contains("expected a sequence"), "{e}");
+    }
+
+    #[test]
+    fn nesting_deeper_than_the_parser_stores_is_skipped_once_counted() {
+        let file = tiny_file();
+        let text = file.to_json_string();
+        let deep = format!("{}{}", "[".repeat(200), "]".repeat(200));
+        // In a key the full parse skips: accepted, as before.
+        let unknown = format!("{},\"extra\":{deep}}}", &text[..text.len() - 1]);
+        assert_eq!(PlanFile::from_json_str(&unknown, "x").unwrap(), file);
+        // In a stored claim: the full parse refuses it, and the first pass does not fail
+        // before it.
+        let mut v = serde_json::to_value(&file).unwrap();
+        v["metrics"]["idleness"] = Value::Null;
+        let stored = serde_json::to_string(&v)
+            .unwrap()
+            .replace("\"idleness\":null", &format!("\"idleness\":{deep}"));
+        let (_, ended) = Shape::of(stored.as_bytes()).unwrap();
+        ended.unwrap();
+        let e = PlanFile::from_json_str(&stored, "x").unwrap_err();
+        assert!(e.to_string().contains("recursion limit"), "{e}");
     }
 
     #[test]

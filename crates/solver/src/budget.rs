@@ -351,22 +351,7 @@ pub fn duration(secs: f64) -> String {
 }
 
 /// Bytes in binary units: `512 MiB`, `2.7 GiB`, `3.1e6 TiB`.
-pub fn bytes(b: f64) -> String {
-    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
-    let mut v = b;
-    let mut u = 0;
-    while v >= 1024.0 && u + 1 < UNITS.len() {
-        v /= 1024.0;
-        u += 1;
-    }
-    if v >= 1e4 {
-        format!("{v:.1e} {}", UNITS[u])
-    } else if v >= 10.0 || u == 0 {
-        format!("{v:.0} {}", UNITS[u])
-    } else {
-        format!("{v:.1} {}", UNITS[u])
-    }
-}
+pub use omaco_graph::input::size_approx as bytes;
 
 #[cfg(test)]
 mod tests {
