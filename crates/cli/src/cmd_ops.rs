@@ -140,6 +140,7 @@ pub fn cont(a: ContinueArgs) -> Result<ExitCode, Error> {
             problem.instance.horizon + a.steps
         ));
     }
+    common::check_plan_size(&problem, problem.instance.horizon + a.steps)?;
     let out = out_path(&a.run, &a.plan, "continued");
     let said = vec![format!("continue by {} steps", a.steps)];
     let steps = a.steps;
@@ -195,6 +196,7 @@ fn laps(
             k + a.steps
         ));
     }
+    common::check_plan_size(problem, k + a.steps)?;
     let out = out_path(r, &a.plan, "continued");
     errors::writable_file(&out, "--out")?;
     let count = 1 + a.steps / k;

@@ -57,6 +57,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode, Error> {
         threads,
         a.allow_long,
     )?;
+    common::check_plan_size(&problem, problem.instance.horizon)?;
     let colony = common::is_colony(planner.as_ref());
     timings.lap("planner, budget");
     if !a.quiet {

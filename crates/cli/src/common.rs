@@ -288,6 +288,29 @@ pub fn check_budget(
     ))
 }
 
+/// Refuses, before the search, a plan of `horizon` steps on `problem`'s site and fleet
+/// whose file would be larger than every reader of plan files accepts
+/// ([`omaco_model::planfile::MAX_PLAN_BYTES`]): `verify`, `evaluate`, `export` and the rest
+/// would refuse the file the search made. No flag lifts it, as none lifts the readers'.
+pub fn check_plan_size(problem: &Problem, horizon: usize) -> Result<(), Error> {
+    use omaco_model::planfile::{MAX_PLAN_BYTES, estimated_bytes};
+    let inst = &problem.instance;
+    let bytes = estimated_bytes(inst, horizon, problem.graph.mean_arc_steps());
+    if bytes <= MAX_PLAN_BYTES {
+        return Ok(());
+    }
+    Err(anyhow!(
+        "the plan file of this run would be about {} (limit {}, what verify, evaluate and \
+         every other reader of plan files accept): K = {horizon} steps, M = {} UAVs, {} nodes, \
+         {} UAV-steps. Lower the horizon or the fleet",
+        omaco_solver::budget::bytes(bytes as f64),
+        omaco_graph::input::size_text(MAX_PLAN_BYTES),
+        inst.uav_count(),
+        inst.node_count(),
+        inst.uav_count() as u64 * horizon as u64
+    ))
+}
+
 /// Refuses, before computing them, the metrics of a plan file estimated over
 /// [`omaco_solver::budget::Limits`] unless `allow_long`: every metric `verify` or
 /// `evaluate` computes (costs, checker, idleness, privacy with each of `settings`), by

@@ -233,6 +233,87 @@ fn grid(dir: &Path, side: usize, uavs: usize) -> PathBuf {
 }
 
 #[test]
+fn plans_whose_file_no_reader_accepts_are_refused_before_the_search() {
+    use omaco_model::planfile::estimated_bytes;
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let g = grid(d, 10, 5);
+    let text = fs::read_to_string(&g).unwrap();
+    let small = d.join("small.toml");
+    fs::write(&small, text.replacen("steps = 500", "steps = 2000", 1)).unwrap();
+    let small = small.to_str().unwrap();
+    // 5 UAVs over 10^7 steps: 5·10^7 positions, about 2.4 GiB of plan file. Even with
+    // --allow-long it is refused before the search, which would take hours.
+    let big = d.join("big.toml");
+    fs::write(&big, text.replacen("steps = 500", "steps = 10000000", 1)).unwrap();
+    let line = bad(
+        d,
+        &[
+            "solve",
+            big.to_str().unwrap(),
+            "--planner",
+            "random",
+            "--rollouts",
+            "1",
+            "--allow-long",
+            "-q",
+            "-o",
+            "big.json",
+        ],
+        &[
+            "the plan file of this run would be about",
+            "(limit 1 GiB, what verify",
+            "K = 10000000 steps, M = 5 UAVs",
+            "Lower the horizon or the fleet",
+        ],
+        &[],
+    );
+    assert!(line.contains("GiB"), "{line}");
+    assert!(!d.join("big.json").exists());
+    // The estimate of a file that is written errs high, and not by much: 5 UAVs over 2,000
+    // steps on a grid of one-segment edges, where the metrics (a visit every step, of
+    // short periods) weigh the most.
+    let out = run(
+        d,
+        &[
+            "solve",
+            small,
+            "--planner",
+            "random",
+            "--rollouts",
+            "1",
+            "-q",
+            "-o",
+            "s.json",
+        ],
+    );
+    assert_eq!(out.code, Some(0), "{out:?}");
+    let size = fs::metadata(d.join("s.json")).unwrap().len() as f64;
+    let problem = Scenario::from_path(Path::new(small))
+        .unwrap()
+        .problem()
+        .unwrap();
+    let steps = problem.graph.mean_arc_steps();
+    assert_eq!(steps, 1.0);
+    let est = estimated_bytes(&problem.instance, 2000, steps) as f64;
+    assert!(
+        est > size && est < 1.4 * size,
+        "estimated {est}, written {size}"
+    );
+    // `continue` to 10^7 steps: refused the same way, before any planning.
+    bad(
+        d,
+        &["continue", "s.json", "--steps", "9998000", "-o", "c.json"],
+        &[
+            "the plan file of this run would be about",
+            "K = 10000000 steps",
+        ],
+        &[],
+    );
+    assert!(!d.join("c.json").exists());
+}
+
+#[test]
 fn a_300_by_300_grid_with_1000_uavs_is_refused_for_its_memory() {
     let dir = TempDir::new().unwrap();
     let d = dir.path();
