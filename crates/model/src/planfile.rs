@@ -1273,7 +1273,7 @@ pub const MAX_PLAN_BYTES: u64 = 1024 * 1024 * 1024;
 /// a plan of `horizon` steps on the site and fleet of `instance` (its own horizon, or a
 /// continued one), whose UAVs reach a task node every `steps_per_visit` steps on average
 /// (the metrics grow with the visits). Nodes, edges and positions are counted as
-/// their lines of the layout, coordinates at their shortest text and every position at
+/// their lines of the layout, a coordinate as [`COORDINATE`] bytes and every position at
 /// the width of the largest node index; a visit as its lines in `per_node` and
 /// `idleness` (40 bytes, for periods of five or six digits), a task node and a UAV as
 /// their fixed entries in the metrics (1,500 and 2,000 bytes; the intruder's figures make
@@ -1282,18 +1282,12 @@ pub const MAX_PLAN_BYTES: u64 = 1024 * 1024 * 1024;
 /// a grid of one-segment edges.
 pub fn estimated_bytes(instance: &Instance, horizon: usize, steps_per_visit: f64) -> u64 {
     let digits = |n: u64| u64::from(n.checked_ilog10().unwrap_or(0)) + 1;
-    // serde_json's shortest text of a coordinate (`38204.0`), counted without a string.
-    let number = |x: f64| {
-        let mut w = Width(0);
-        let _ = std::fmt::Write::write_fmt(&mut w, format_args!("{x:?}"));
-        w.0
-    };
     let n = instance.node_count() as u64;
     let mut bytes = 0;
-    for (v, p) in instance.positions.iter().enumerate() {
+    for v in 0..instance.node_count() {
         let i = v as u64;
         // `{`, index, label, kind, x, y and `},` lines: 99 bytes of keys and indentation.
-        bytes += 99 + digits(i) + number(p[0]) + number(p[1]);
+        bytes += 99 + digits(i) + 2 * COORDINATE;
         bytes += match instance.labels.get(v) {
             Some(label) => label.len() as u64 + 21,
             None => 1 + digits(i - instance.task_count as u64),
@@ -1312,15 +1306,9 @@ pub fn estimated_bytes(instance: &Instance, horizon: usize, steps_per_visit: f64
     bytes
 }
 
-/// Counts the bytes written to it.
-struct Width(u64);
-
-impl std::fmt::Write for Width {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        self.0 += s.len() as u64;
-        Ok(())
-    }
-}
+/// The bytes [`estimated_bytes`] counts a coordinate: those of a virtual node, a fraction
+/// of an edge, have 16 or 17 digits (`15239.42857142857`), a task node's often fewer.
+const COORDINATE: u64 = 17;
 
 /// The most memory the parse of a plan file may take, by [`Tally::bytes`] (4 GiB, the
 /// memory limit of a run and of its metrics): a file `omaco` writes is bounded at about
