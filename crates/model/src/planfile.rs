@@ -1278,7 +1278,7 @@ pub const MAX_PLAN_BYTES: u64 = 1024 * 1024 * 1024;
 /// `idleness` (40 bytes, for periods of five or six digits), a task node and a UAV as
 /// their fixed entries in the metrics (1,500 and 2,000 bytes; the intruder's figures make
 /// a node's entries vary from 700 to 2,400 bytes). It errs high where the periods are
-/// short numbers: 3 % over the file of the largest scale case (453 MB), 28 % over that of
+/// short numbers: 3 % over the file of the largest scale case (453 MB), 25 % over that of
 /// a grid of one-segment edges.
 pub fn estimated_bytes(instance: &Instance, horizon: usize, steps_per_visit: f64) -> u64 {
     let digits = |n: u64| u64::from(n.checked_ilog10().unwrap_or(0)) + 1;
