@@ -297,7 +297,11 @@ type Load = (PlanFile, Vec<u8>, omaco_model::Problem);
 
 fn load(path: &Path) -> Result<Load, Error> {
     let (file, _) = common::read_plan(path)?;
-    let bytes = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    // For the parent's hash; bounded as the plan was (the file may have changed since).
+    let mut bytes = Vec::new();
+    omaco_graph::input::open_limited(path, omaco_model::planfile::MAX_PLAN_BYTES)
+        .and_then(|mut f| std::io::Read::read_to_end(&mut f, &mut bytes))
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let problem = file
         .problem(&path.display().to_string())
         .map_err(errors::plan_file)?;

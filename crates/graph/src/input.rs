@@ -27,6 +27,7 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
 #[derive(Debug)]
 pub struct Limited {
     file: File,
+    size: u64,
     limit: u64,
     read: u64,
 }
@@ -56,6 +57,7 @@ pub fn open_limited(path: &Path, limit: u64) -> io::Result<Limited> {
         return Err(too_large(limit));
     }
     Ok(Limited {
+        size: meta.len(),
         file,
         limit,
         read: 0,
@@ -69,9 +71,15 @@ impl Limited {
         file.seek(SeekFrom::Start(0))?;
         Ok(Limited {
             file,
+            size: self.size,
             limit: self.limit,
             read: 0,
         })
+    }
+
+    /// The file's length when it was opened (0 for /proc files, whatever they hold).
+    pub fn size(&self) -> u64 {
+        self.size
     }
 }
 

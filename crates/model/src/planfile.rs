@@ -956,7 +956,15 @@ impl PlanFile {
     /// skipping every value without storing it, so that a path far longer than the
     /// horizon is refused before it is allocated.
     pub fn from_json_str(text: &str, path: &str) -> Result<Self, PlanFileError> {
-        Self::parse(|| Ok(text.as_bytes()), path, MAX_PLAN_MEMORY)
+        Self::from_json_bytes(text.as_bytes(), path, MAX_PLAN_MEMORY)
+    }
+
+    /// [`PlanFile::from_json_str`] of bytes (UTF-8 is checked where it matters, in
+    /// strings: any other byte above 127 is a syntax error), a byte-order mark skipped,
+    /// parsed into at most `memory` by [`Tally::bytes`].
+    fn from_json_bytes(bytes: &[u8], path: &str, memory: u64) -> Result<Self, PlanFileError> {
+        let text = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+        Self::parse(|| Ok(serde_json::de::SliceRead::new(text)), path, memory)
     }
 
     /// Reads the plan file at `path`, at most [`MAX_PLAN_BYTES`] of it.
@@ -965,21 +973,33 @@ impl PlanFile {
     }
 
     /// [`PlanFile::read`] under other limits: at most `bytes` of text, parsed into at
-    /// most `memory` by [`Tally::bytes`]. The text is parsed as it is read, in the two
-    /// passes of [`PlanFile::from_json_str`], and never held whole: a file near the limit
-    /// would otherwise hold its text and the plan parsed from it at once.
+    /// most `memory` by [`Tally::bytes`].
     pub fn read_limited(path: &Path, bytes: u64, memory: u64) -> Result<Self, PlanFileError> {
+        Self::read_with(path, bytes, memory, READ_WHOLE)
+    }
+
+    /// A file of at most `whole` bytes is read whole and parsed from memory, 2 to 3 times
+    /// faster; a larger one is parsed as it is read, in the same two passes, and never
+    /// held as text: a file near the limit would otherwise hold its text and the plan
+    /// parsed from it at once.
+    fn read_with(path: &Path, bytes: u64, memory: u64, whole: u64) -> Result<Self, PlanFileError> {
         let name = path.display().to_string();
-        let file =
-            omaco_graph::input::open_limited(path, bytes).map_err(|source| PlanFileError::Io {
-                path: name.clone(),
-                source,
-            })?;
-        Self::parse(|| file.again(), &name, memory)
+        let io = |source| PlanFileError::Io {
+            path: name.clone(),
+            source,
+        };
+        let mut file = omaco_graph::input::open_limited(path, bytes).map_err(io)?;
+        if file.size() <= whole {
+            let mut text = Vec::new();
+            file.read_to_end(&mut text).map_err(io)?;
+            return Self::from_json_bytes(&text, &name, memory);
+        }
+        let open = || Ok(serde_json::de::IoRead::new(text_start(file.again()?)?));
+        Self::parse(open, &name, memory)
     }
 
     /// The two passes over a text that `open` gives from its first byte at each call.
-    fn parse<R: Read>(
+    fn parse<'de, R: serde_json::de::Read<'de>>(
         mut open: impl FnMut() -> std::io::Result<R>,
         path: &str,
         memory: u64,
@@ -1001,7 +1021,7 @@ impl PlanFile {
                 }
             }
         };
-        let (shape, counted) = Shape::of(open().map_err(io)?).map_err(io)?;
+        let (shape, counted) = Shape::of(open().map_err(io)?);
         match counted {
             Ok(()) => {
                 // serde would read an array as a struct, field by field (`[1, 2]` as format 1).
@@ -1020,7 +1040,10 @@ impl PlanFile {
             // most what was counted before.
             Err(_) => shape.check_memory(path, memory)?,
         }
-        serde_json::from_reader(text_start(open().map_err(io)?).map_err(io)?).map_err(json)
+        let mut de = serde_json::Deserializer::new(open().map_err(io)?);
+        let file = Self::deserialize(&mut de).map_err(json)?;
+        de.end().map_err(json)?;
+        Ok(file)
     }
 
     pub fn to_json_string(&self) -> String {
@@ -1264,6 +1287,9 @@ impl Tally {
     }
 }
 
+/// Plan files up to this size are read whole before they are parsed ([`PlanFile::read`]).
+const READ_WHOLE: u64 = 64 * 1024 * 1024;
+
 /// Plan files larger than this are refused when read: 1 GiB, over twice the largest scale
 /// case's file (10,000 task nodes, 200 UAVs, K = 100,000: 2·10⁷ positions, 453 MB), which
 /// `solve` refuses to write above ([`estimated_bytes`]).
@@ -1318,13 +1344,13 @@ pub const MAX_PLAN_MEMORY: u64 = 4 * 1024 * 1024 * 1024;
 
 impl Shape {
     /// The first pass over a text, and how it ended: an error leaves what was read before
-    /// it (the only error from reading the text itself is that of opening it).
-    fn of<R: Read>(r: R) -> std::io::Result<(Shape, serde_json::Result<()>)> {
+    /// it.
+    fn of<'de, R: serde_json::de::Read<'de>>(r: R) -> (Shape, serde_json::Result<()>) {
         let mut shape = Shape::default();
-        let mut de = serde_json::Deserializer::from_reader(text_start(r)?);
+        let mut de = serde_json::Deserializer::new(r);
         let ended = serde::de::DeserializeSeed::deserialize(ShapeOf(&mut shape), &mut de)
             .and_then(|()| de.end());
-        Ok((shape, ended))
+        (shape, ended)
     }
 
     /// Another format, a path longer than the horizon, or a parse too large to make.
@@ -1809,26 +1835,37 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("p.json");
         let text = tiny_file().to_json_string();
-        std::fs::write(&path, &text).unwrap();
-        let n = text.len() as u64;
-        let back = PlanFile::read_limited(&path, n, MAX_PLAN_MEMORY).unwrap();
-        assert_eq!(back, tiny_file());
-        let e = PlanFile::read_limited(&path, n - 1, MAX_PLAN_MEMORY).unwrap_err();
-        match &e {
-            PlanFileError::Io { source, .. } => {
-                assert_eq!(source.kind(), std::io::ErrorKind::FileTooLarge)
+        // With a byte-order mark, which is read past.
+        std::fs::write(&path, format!("\u{feff}{text}")).unwrap();
+        let n = text.len() as u64 + 3;
+        // Read whole (a small file) and parsed as it is read (a large one), alike.
+        for whole in [READ_WHOLE, 0] {
+            let back = PlanFile::read_with(&path, n, MAX_PLAN_MEMORY, whole).unwrap();
+            assert_eq!(back, tiny_file());
+            let e = PlanFile::read_with(&path, n - 1, MAX_PLAN_MEMORY, whole).unwrap_err();
+            match &e {
+                PlanFileError::Io { source, .. } => {
+                    assert_eq!(source.kind(), std::io::ErrorKind::FileTooLarge)
+                }
+                other => panic!("{other:?}"),
             }
-            other => panic!("{other:?}"),
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "{}: larger than the limit of {} bytes",
+                    path.display(),
+                    n - 1
+                )
+            );
         }
-        let message = e.to_string();
-        assert_eq!(
-            message,
-            format!(
-                "{}: larger than the limit of {} bytes",
-                path.display(),
-                n - 1
-            )
+        // Errors at the same place either way.
+        std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+        let (a, b) = (
+            PlanFile::read_with(&path, n, MAX_PLAN_MEMORY, READ_WHOLE).unwrap_err(),
+            PlanFile::read_with(&path, n, MAX_PLAN_MEMORY, 0).unwrap_err(),
         );
+        assert!(matches!(a, PlanFileError::Json { .. }), "{a:?}");
+        assert_eq!(a.to_string(), b.to_string());
         // The limit of every reader: a file of the largest scale case (453 MB) is read.
         const { assert!(MAX_PLAN_BYTES >= 2 * 453_678_171) };
     }
@@ -1839,7 +1876,7 @@ mod tests {
         let path = dir.path().join("p.json");
         let mut file = tiny_file();
         let text = file.to_json_string();
-        let (shape, ended) = Shape::of(text.as_bytes()).unwrap();
+        let (shape, ended) = Shape::of(serde_json::de::SliceRead::new(text.as_bytes()));
         ended.unwrap();
         // 5 positions; the rest are values, keys included.
         assert_eq!(shape.tally.positions, 5);
@@ -1852,7 +1889,7 @@ mod tests {
         file.metrics.idleness = Some(Value::from(vec![0; 100_000]));
         let text = file.to_json_string().replace(['\n', ' '], "");
         std::fs::write(&path, &text).unwrap();
-        let (shape2, ended) = Shape::of(text.as_bytes()).unwrap();
+        let (shape2, ended) = Shape::of(serde_json::de::SliceRead::new(text.as_bytes()));
         ended.unwrap();
         assert!(shape2.tally.values > 100_000, "{:?}", shape2.tally);
         assert!(shape2.tally.bytes() > 64 * 100_000);
@@ -1866,6 +1903,9 @@ mod tests {
             "{message}"
         );
         assert!(PlanFile::read_limited(&path, MAX_PLAN_BYTES, 64 * limit).is_ok());
+        // Parsed as it is read, the same.
+        let e = PlanFile::read_with(&path, MAX_PLAN_BYTES, limit, 0).unwrap_err();
+        assert_eq!(e.to_string(), message);
     }
 
     #[test]
@@ -1882,9 +1922,9 @@ mod tests {
         assert!(idle < uavs);
         v["uavs"] = Value::from(7);
         let text = serde_json::to_string(&v).unwrap();
-        let e = PlanFile::parse(|| Ok(text.as_bytes()), "x.json", 64 * 1024).unwrap_err();
+        let e = PlanFile::from_json_bytes(text.as_bytes(), "x.json", 64 * 1024).unwrap_err();
         assert!(matches!(e, PlanFileError::TooMuch { .. }), "{e:?}");
-        let e = PlanFile::parse(|| Ok(text.as_bytes()), "x.json", MAX_PLAN_MEMORY).unwrap_err();
+        let e = PlanFile::from_json_bytes(text.as_bytes(), "x.json", MAX_PLAN_MEMORY).unwrap_err();
         assert!(e.to_string().contains("expected a sequence"), "{e}");
     }
 
@@ -1903,7 +1943,7 @@ mod tests {
         let stored = serde_json::to_string(&v)
             .unwrap()
             .replace("\"idleness\":null", &format!("\"idleness\":{deep}"));
-        let (_, ended) = Shape::of(stored.as_bytes()).unwrap();
+        let (_, ended) = Shape::of(serde_json::de::SliceRead::new(stored.as_bytes()));
         ended.unwrap();
         let e = PlanFile::from_json_str(&stored, "x").unwrap_err();
         assert!(e.to_string().contains("recursion limit"), "{e}");
