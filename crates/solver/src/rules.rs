@@ -918,7 +918,8 @@ impl Builder {
         let selection = policy.selection();
         // A replayed decision: the log's, while it matches (same problem, same prefix) and,
         // after `until`, while the rules still allow it.
-        if self.following[m] && (k0 < self.until || self.keep[m]) {
+        // (No replay, no lookup: the usual construction.)
+        if !self.replay.is_empty() && self.following[m] && (k0 < self.until || self.keep[m]) {
             if !flagged {
                 self.flag_all(base, len, prev, lock_bits);
                 flagged = true;
