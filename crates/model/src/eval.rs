@@ -130,9 +130,8 @@ struct Node {
     /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first
     /// period of a node is measured from its last visit before step 1.
     origin: u32,
-    /// Periods in steps, in step order (a loop's wrap period last, added by `finish`):
-    /// grouped by node as they come, so the entropies need no sort.
-    periods: Vec<u32>,
+    /// Periods ended at the node so far (the wrap period included once `finish` adds it).
+    periods: u32,
 }
 
 impl Node {
@@ -152,7 +151,7 @@ impl Node {
         self.hi = u32::MAX;
         self.len = u32::MAX;
         self.origin = 0;
-        self.periods.clear();
+        self.periods = 0;
     }
     fn wrap_steps(&self, horizon: u32) -> Option<u32> {
         (self.last != NEVER).then(|| horizon - self.last + self.first)
@@ -178,6 +177,15 @@ pub struct Evaluator {
     /// from its last visit to its first of the next lap, K - last + first steps.
     looped: bool,
     wrapped: bool,
+    /// Every period as it ends, (node, steps), in step order (a loop's wrap periods last,
+    /// added by `finish`): one sequential stream. Per-node lists written as visits come
+    /// were a scattered write per visit, a third of a 10,000-node construction's time.
+    /// `finish` groups them by node (a counting sort that keeps their order) into
+    /// `grouped`, node i's at `offsets[i]..offsets[i + 1]`.
+    log: Vec<(u32, u32)>,
+    grouped: Vec<u32>,
+    offsets: Vec<usize>,
+    fill: Vec<usize>,
     /// Scratch of the entropies: per period value, the stamp of the node being counted
     /// (high half) and its count of the value (low half), so that the table is never
     /// cleared; the last stamp given; one node's distinct values in order of first
@@ -229,6 +237,7 @@ impl Evaluator {
         }
         self.nodes.resize_with(task_count, Node::cold);
         self.wrapped = false;
+        self.log.clear();
         self.entropy.clear();
         self.entropy.resize(task_count, 0.0);
     }
@@ -258,7 +267,8 @@ impl Evaluator {
             k0 - last
         };
         s.max_period = s.max_period.max(period);
-        s.periods.push(period);
+        s.periods += 1;
+        self.log.push((node, period));
         Some(period)
     }
 
@@ -313,10 +323,11 @@ impl Evaluator {
         let horizon = instance.horizon as u32;
         if self.looped && !self.wrapped {
             self.wrapped = true;
-            for s in &mut self.nodes {
+            for (i, s) in self.nodes.iter_mut().enumerate() {
                 if let Some(p) = s.wrap_steps(horizon) {
                     s.max_period = s.max_period.max(p);
-                    s.periods.push(p);
+                    s.periods += 1;
+                    self.log.push((i as u32, p));
                 }
             }
         }
@@ -351,14 +362,43 @@ impl Evaluator {
         self.nodes[i].wrap_steps(horizon)
     }
 
+    /// The periods of the log grouped by node, in step order within each node
+    /// (`grouped`, `offsets`): a counting sort on the counts the records keep.
+    fn group(&mut self) {
+        let n = self.nodes.len();
+        self.offsets.clear();
+        self.offsets.push(0);
+        let mut at = 0;
+        for s in &self.nodes {
+            at += s.periods as usize;
+            self.offsets.push(at);
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.offsets[..n]);
+        self.grouped.resize(at, 0);
+        let (grouped, fill) = (&mut self.grouped[..], &mut self.fill[..]);
+        for &(i, p) in &self.log {
+            let f = &mut fill[i as usize];
+            grouped[*f] = p;
+            *f += 1;
+        }
+    }
+
+    /// Node `i`'s periods in steps, in step order (a loop's wrap period last), of the plan
+    /// last finished.
+    fn periods(&self, i: usize) -> &[u32] {
+        &self.grouped[self.offsets[i]..self.offsets[i + 1]]
+    }
+
     /// H_i of every node in O(visits + N + max period): each node's periods are counted
     /// per value (a table stamped per node, never cleared), and its distinct values summed
-    /// in order of first appearance; no sort, no map.
+    /// in order of first appearance; no map.
     fn compute_entropies(&mut self) {
+        self.group();
         let longest = self
             .nodes
             .iter()
-            .map(|s| s.periods.len())
+            .map(|s| s.periods as usize)
             .max()
             .unwrap_or(0);
         while self.n_ln_n.len() <= longest {
@@ -378,8 +418,9 @@ impl Evaluator {
         let distinct = &mut self.distinct[..];
         let n_ln_n = &self.n_ln_n[..];
         let mut stamp = self.stamp;
-        for (s, h) in self.nodes.iter().zip(&mut self.entropy) {
-            let len = s.periods.len();
+        for (i, h) in self.entropy.iter_mut().enumerate() {
+            let periods = &self.grouped[self.offsets[i]..self.offsets[i + 1]];
+            let len = periods.len();
             if len < 2 {
                 *h = 0.0;
                 continue;
@@ -392,7 +433,7 @@ impl Evaluator {
             }
             let mine = (stamp as u64) << 32;
             let mut found = 0;
-            for &p in &s.periods {
+            for &p in periods {
                 // Without a branch on a value seen before: it is one half of the time.
                 let t = &mut tally[p as usize];
                 let seen = *t >> 32 == stamp as u64;
@@ -440,7 +481,7 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
         .map(|(i, s)| {
             // A loop's period across the wrap ends at the node's first visit: first in
             // step order here, although the evaluator adds it last.
-            let mut steps = &s.periods[..];
+            let mut steps = e.periods(i);
             let mut periods = Vec::with_capacity(steps.len());
             if e.wrap_steps(i, horizon).is_some()
                 && let Some((&w, rest)) = steps.split_last()
