@@ -110,47 +110,59 @@ impl Evaluation {
     }
 }
 
-/// What the evaluator keeps of one task node, in one place: a visit reads and writes
-/// one record (one bounds check, one cache line).
+/// What a visit reads and writes of one task node, in one place: one record (one bounds
+/// check), two to a cache line; what only a node's first visit or `finish` reads is
+/// apart ([`Cold`]), so that a large site's records take half the cache.
 #[derive(Debug, Clone, Default)]
-#[repr(align(64))]
+#[repr(align(32))]
 struct Node {
     last: u32,
     /// The first visit of the plan (a loop's wrap period ends there).
     first: u32,
     visits: u32,
     max_period: u32,
-    /// 0-based steps `lo..hi` over which the node counts (`Instance::task_span`): a node
-    /// added mid-horizon starts at `lo` as at a cold start; visits outside are no visits
-    /// of the plan. `len` is `hi - lo` (0 for an empty span), so that the span is one
-    /// comparison.
+    /// 0-based steps `lo..hi` over which the node counts (`Instance::task_span`; `hi` in
+    /// [`Cold`]): a node added mid-horizon starts at `lo` as at a cold start; visits
+    /// outside are no visits of the plan. `len` is `hi - lo` (0 for an empty span), so
+    /// that the span is one comparison.
     lo: u32,
-    hi: u32,
     len: u32,
-    /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first
-    /// period of a node is measured from its last visit before step 1.
-    origin: u32,
     /// Periods ended at the node so far (the wrap period included once `finish` adds it).
     periods: u32,
 }
 
+/// What only a node's first visit and `finish` read of it.
+#[derive(Debug, Clone, Copy)]
+struct Cold {
+    /// The end of the node's span (`Node::lo`).
+    hi: u32,
+    /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first
+    /// period of a node is measured from its last visit before step 1.
+    origin: u32,
+}
+
+impl Cold {
+    const START: Cold = Cold {
+        hi: u32::MAX,
+        origin: 0,
+    };
+}
+
 impl Node {
-    fn cold() -> Self {
+    fn start() -> Self {
         let mut s = Node::default();
         s.clear();
         s
     }
 
-    /// A cold start, the buffer of the periods kept.
+    /// A cold start.
     fn clear(&mut self) {
         self.last = NEVER;
         self.first = NEVER;
         self.visits = 0;
         self.max_period = 0;
         self.lo = 0;
-        self.hi = u32::MAX;
         self.len = u32::MAX;
-        self.origin = 0;
         self.periods = 0;
     }
     fn wrap_steps(&self, horizon: u32) -> Option<u32> {
@@ -158,10 +170,10 @@ impl Node {
     }
 
     /// f at the node's last step (K, or the step it was removed), in steps.
-    fn tail_steps(&self, horizon: u32) -> u32 {
-        let end = horizon.min(self.hi).saturating_sub(1);
+    fn tail_steps(&self, cold: &Cold, horizon: u32) -> u32 {
+        let end = horizon.min(cold.hi).saturating_sub(1);
         if self.last == NEVER {
-            return end.saturating_sub(self.lo) + self.origin;
+            return end.saturating_sub(self.lo) + cold.origin;
         }
         end.saturating_sub(self.last)
     }
@@ -172,6 +184,7 @@ impl Node {
 #[derive(Debug, Clone, Default)]
 pub struct Evaluator {
     nodes: Vec<Node>,
+    cold: Vec<Cold>,
     /// A loop plan's periods are read cyclically (`HorizonMode::Loop`): a node's first
     /// visit of the lap ends no period; [`Evaluator::finish`] adds the one across the wrap,
     /// from its last visit to its first of the next lap, K - last + first steps.
@@ -216,15 +229,15 @@ impl Evaluator {
         if !state && !spans {
             return;
         }
-        for (i, s) in self.nodes.iter_mut().enumerate() {
+        for (i, (s, cold)) in self.nodes.iter_mut().zip(&mut self.cold).enumerate() {
             if state {
-                s.origin = instance.initial_waiting(i);
+                cold.origin = instance.initial_waiting(i);
             }
             if spans {
                 let (lo, hi) = instance.task_span(i);
                 s.lo = lo as u32;
-                s.hi = hi as u32;
-                s.len = s.hi.saturating_sub(s.lo);
+                cold.hi = hi as u32;
+                s.len = cold.hi.saturating_sub(s.lo);
             }
         }
     }
@@ -235,7 +248,9 @@ impl Evaluator {
         for s in &mut self.nodes {
             s.clear();
         }
-        self.nodes.resize_with(task_count, Node::cold);
+        self.nodes.resize_with(task_count, Node::start);
+        self.cold.clear();
+        self.cold.resize(task_count, Cold::START);
         self.wrapped = false;
         self.log.clear();
         self.entropy.clear();
@@ -262,7 +277,7 @@ impl Evaluator {
             if k0 == s.lo || self.looped {
                 return None;
             }
-            k0 - s.lo + s.origin
+            k0 - s.lo + self.cold[node as usize].origin
         } else {
             k0 - last
         };
@@ -333,10 +348,10 @@ impl Evaluator {
         }
         let tail = instance.cost.reading == Reading::WithTail;
         let mut j1 = 0.0f64;
-        for (s, &t) in self.nodes.iter().zip(&instance.periods) {
+        for ((s, cold), &t) in self.nodes.iter().zip(&self.cold).zip(&instance.periods) {
             let mut worst = s.max_period;
             if tail {
-                worst = worst.max(s.tail_steps(horizon));
+                worst = worst.max(s.tail_steps(cold, horizon));
             }
             let over = (worst as f64 * c - t).max(0.0) / t;
             j1 = j1.max(over);
@@ -496,7 +511,7 @@ pub fn evaluate(instance: &Instance, plan: &Plan) -> Evaluation {
             } else {
                 periods.iter().sum::<f64>() / periods.len() as f64
             };
-            let tail = s.tail_steps(horizon) as f64 * c;
+            let tail = s.tail_steps(&e.cold[i], horizon) as f64 * c;
             let worst = match instance.cost.reading {
                 Reading::Paper => max_period,
                 Reading::WithTail => max_period.max(tail),
