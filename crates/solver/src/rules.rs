@@ -1239,6 +1239,14 @@ impl Builder {
     }
 }
 
+/// What [`Pass::scored`] writes: the free candidates and their scores, packed, and where
+/// it makes them, every candidate's flags and score.
+type PassOut<'a> = (
+    &'a mut [u32],
+    &'a mut [f64],
+    Option<(&'a mut [u8], &'a mut [f64])>,
+);
+
 /// The first pass of a decision over its candidates ([`Builder::decide`]): what it reads.
 struct Pass<'a> {
     hops: &'a [Hop],
@@ -1291,11 +1299,7 @@ impl Pass<'_> {
     #[inline(always)]
     fn scored<T, F: Fn(T, f64) -> f64>(
         &self,
-        (free_local, free_score, flagged): (
-            &mut [u32],
-            &mut [f64],
-            Option<(&mut [u8], &mut [f64])>,
-        ),
+        (free_local, free_score, flagged): PassOut<'_>,
         terms: impl Iterator<Item = T>,
         score: F,
     ) -> (usize, bool) {
