@@ -828,6 +828,7 @@ impl Builder {
             edge_head: &self.edge_head,
             prev,
             lock_bits,
+            edges_clear: self.nodes[i as usize].head == NONE,
         };
         // Without the lock, a candidate someone flies to must be checked: most decisions
         // check one, so the pass makes the flags and keeps every score for them.
@@ -1027,6 +1028,7 @@ impl Builder {
             edge_head: &self.edge_head,
             prev,
             lock_bits,
+            edges_clear: false,
         };
         for (l, f) in self.flags[..len].iter_mut().enumerate() {
             *f = pass.flag(l).0;
@@ -1255,6 +1257,8 @@ struct Pass<'a> {
     /// The taboo node (NONE: none), and the lock's flags (none without exclusion).
     prev: u32,
     lock_bits: u8,
+    /// Nobody flies to the deciding UAV's node ([`Pass::scored`] reads no edge then).
+    edges_clear: bool,
 }
 
 impl Pass<'_> {
@@ -1322,7 +1326,23 @@ impl Pass<'_> {
             }
             return (count, listed);
         }
+        // (Without flags only under the lock: a candidate someone flies to is locked.)
         let unlocking = self.lock_bits == 0;
+        if self.edges_clear {
+            // Nobody flies to this node, so whoever flies one of its edges flies to the
+            // other end and is in that node's list: the edge need not be read (on a large
+            // site, a miss per candidate). An arc whose check is never skipped has the
+            // sentinel slot.
+            for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
+                let cell = &self.nodes[a.to as usize];
+                let meets = (cell.head & cell.res != NONE) | (a.slot != a.edge);
+                listed |= meets & ((cell.head == NONE) | unlocking);
+                free_local[count] = l as u32;
+                free_score[count] = score(t, cell.last).max(0.0);
+                count += (!meets & (a.to != self.prev)) as usize;
+            }
+            return (count, listed);
+        }
         for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
             let cell = &self.nodes[a.to as usize];
             let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
