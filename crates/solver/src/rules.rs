@@ -280,6 +280,21 @@ macro_rules! traffic {
     };
 }
 
+/// The [`Pass`] of a decision at the node whose arcs start at `base` (`len` of them),
+/// borrowing only the fields it reads (a macro, as `traffic!`).
+macro_rules! pass {
+    ($b:expr, $base:expr, $len:expr, $prev:expr, $lock_bits:expr, $edges_clear:expr) => {
+        Pass {
+            hops: &$b.hops[$base..$base + $len],
+            nodes: &$b.nodes,
+            edge_head: &$b.edge_head,
+            prev: $prev,
+            lock_bits: $lock_bits,
+            edges_clear: $edges_clear,
+        }
+    };
+}
+
 /// What a builder records of the moves of a construction ([`Builder::moves`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Moves {
@@ -814,22 +829,16 @@ impl Builder {
         // fallback or a replay needs them (`settle`).
         //
         // A policy whose scores are one expression over per-arc tables
-        // (`Policy::linear`, the colony's) is scored in that pass, and the pass writes no
-        // flags: the free ones packed with their scores are all the usual decision reads.
-        // The flags of every candidate (`Builder::flag_all`) are made only for the paths
-        // that read them (`flagged`). Other policies get the flags and the free ones
-        // packed, and score them after.
+        // (`Policy::linear`: the colony's, markov's) is scored in that pass. Under the lock
+        // the pass writes no flags: the free ones packed with their scores are all the
+        // usual decision reads, and the flags of every candidate (`Builder::flag_all`) are
+        // made only for the paths that read them (`flagged`). Other policies get the flags
+        // and the free ones packed, and score them after.
         let lock_bits = if exclusion { 2 | PENDING } else { 0 };
         let linear = policy.linear(m, base, len);
         let scored = linear.is_some();
-        let pass = Pass {
-            hops: &self.hops[base..base + len],
-            nodes: &self.nodes,
-            edge_head: &self.edge_head,
-            prev,
-            lock_bits,
-            edges_clear: self.nodes[i as usize].head == NONE,
-        };
+        let edges_clear = self.nodes[i as usize].head == NONE;
+        let pass = pass!(self, base, len, prev, lock_bits, edges_clear);
         // Without the lock, a candidate someone flies to must be checked: most decisions
         // check one, so the pass makes the flags and keeps every score for them.
         let flagging = !scored || !exclusion;
@@ -1022,14 +1031,8 @@ impl Builder {
     /// paths of a decision that read them.
     #[cold]
     fn flag_all(&mut self, base: usize, len: usize, prev: u32, lock_bits: u8) {
-        let pass = Pass {
-            hops: &self.hops[base..base + len],
-            nodes: &self.nodes,
-            edge_head: &self.edge_head,
-            prev,
-            lock_bits,
-            edges_clear: false,
-        };
+        // (`edges_clear` is read only by the pass without flags.)
+        let pass = pass!(self, base, len, prev, lock_bits, false);
         for (l, f) in self.flags[..len].iter_mut().enumerate() {
             *f = pass.flag(l).0;
         }
@@ -1326,8 +1329,9 @@ impl Pass<'_> {
             }
             return (count, listed);
         }
-        // (Without flags only under the lock: a candidate someone flies to is locked.)
-        let unlocking = self.lock_bits == 0;
+        // Without flags only under the lock (`Builder::decide`): a candidate someone flies
+        // to is locked, so only one that meets someone else is UNCHECKED.
+        debug_assert!(self.lock_bits != 0);
         if self.edges_clear {
             // Nobody flies to this node, so whoever flies one of its edges flies to the
             // other end and is in that node's list: the edge need not be read (on a large
@@ -1336,7 +1340,7 @@ impl Pass<'_> {
             for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
                 let cell = &self.nodes[a.to as usize];
                 let meets = (cell.head & cell.res != NONE) | (a.slot != a.edge);
-                listed |= meets & ((cell.head == NONE) | unlocking);
+                listed |= meets & (cell.head == NONE);
                 free_local[count] = l as u32;
                 free_score[count] = score(t, cell.last).max(0.0);
                 count += (!meets & (a.to != self.prev)) as usize;
@@ -1346,7 +1350,7 @@ impl Pass<'_> {
         for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
             let cell = &self.nodes[a.to as usize];
             let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
-            listed |= meets & ((cell.head == NONE) | unlocking);
+            listed |= meets & (cell.head == NONE);
             free_local[count] = l as u32;
             free_score[count] = score(t, cell.last).max(0.0);
             count += (!meets & (a.to != self.prev)) as usize;
