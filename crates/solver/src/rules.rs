@@ -1100,7 +1100,9 @@ impl Builder {
 
     /// Takes decision `pick` (an index into the arcs of the UAV's node): counts the rules it
     /// drops from its own flags (`flagged`: they are made; else the pick is free), logs
-    /// it, and commits the flight.
+    /// it, and commits the flight. Inlined into both callers: out of line, the call and
+    /// the reload of the builder's buffers cost about 5% of a Table 1 run.
+    #[inline(always)]
     fn commit<P: Policy + ?Sized>(
         &mut self,
         problem: &Problem,
