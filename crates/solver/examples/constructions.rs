@@ -5,24 +5,15 @@
 
 use std::time::Instant;
 
-use omaco_model::Scenario;
 use omaco_solver::colony::ColonyRun;
 use omaco_solver::{Colony, ColonyConfig};
 
+mod common;
+
 fn main() {
     let mut args = std::env::args().skip(1);
-    let Some(path) = args.next() else {
-        eprintln!("usage: constructions SCENARIO.toml [ANTS]");
-        std::process::exit(2);
-    };
+    let scenario = common::scenario(args.next(), "constructions SCENARIO.toml [ANTS]");
     let ants: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(3);
-    let scenario = match Scenario::from_path(std::path::Path::new(&path)) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2);
-        }
-    };
     let problem = scenario.problem().expect("a valid scenario");
     let planner = Colony::new(ColonyConfig::omaco());
     let pool = rayon::ThreadPoolBuilder::new()
