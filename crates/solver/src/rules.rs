@@ -268,12 +268,9 @@ macro_rules! traffic {
     ($b:expr) => {
         Traffic {
             nodes: &$b.nodes,
-            node_next: &$b.node_next,
             edge_head: &$b.edge_head,
-            edge_next: &$b.edge_next,
             arrive: &$b.arrive,
             fleet: &$b.fleet,
-            res_next: &$b.res_next,
             corridors: &$b.corridors,
             horizon: $b.reach,
         }
@@ -354,6 +351,12 @@ struct Flight {
     /// Inside a corridor: the mouth it will be back at (NONE: none), and the step.
     res_node: u32,
     res_step: u32,
+    /// Its links in the intrusive lists of the UAVs flying its edge, flying to its target,
+    /// and holding a reservation at its mouth (NONE: the last). Kept in the flight, which a
+    /// commit and an arrival write anyway, rather than in three arrays of their own.
+    edge_next: u32,
+    node_next: u32,
+    res_next: u32,
 }
 
 impl Default for Flight {
@@ -366,6 +369,9 @@ impl Default for Flight {
             depart: 0,
             res_node: NONE,
             res_step: 0,
+            edge_next: NONE,
+            node_next: NONE,
+            res_next: NONE,
         }
     }
 }
@@ -391,10 +397,8 @@ pub struct Builder {
     /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node;
     /// `edge_head` has one more slot, the sentinel of [`Hop`] (never NONE).
     edge_head: Vec<u32>,
-    edge_next: Vec<u32>,
     /// Per task node: its last visit and the heads of its two lists ([`NodeCell`]).
     nodes: Vec<NodeCell>,
-    node_next: Vec<u32>,
     /// Step of each task node's last visit as an exact float: f_{k,j} = (k - last) c with
     /// no conversion per candidate, and equal gaps give equal waits (ties stay ties).
     corridors: Corridors,
@@ -402,7 +406,6 @@ pub struct Builder {
     hops: Vec<Hop>,
     /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
     /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
-    res_next: Vec<u32>,
     /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
     /// conflict 8) and conflict count; full `Candidate`s only when the fast path fails.
     scores: Vec<f64>,
@@ -490,12 +493,9 @@ impl Builder {
             arrive: vec![0; m],
             due: vec![0; m],
             edge_head: vec![NONE; problem.graph.edges().len() + 1],
-            edge_next: vec![NONE; m],
             nodes: vec![NodeCell::EMPTY; n],
-            node_next: vec![NONE; m],
             hops,
             corridors,
-            res_next: vec![NONE; m],
             scores: vec![0.0; max_degree],
             flags: vec![0; max_degree],
             conflicts: vec![0; max_degree],
@@ -742,8 +742,6 @@ impl Builder {
                 ..Flight::default()
             };
             self.arrive[m] = 0;
-            self.edge_next[m] = NONE;
-            self.node_next[m] = NONE;
             if k > 0 {
                 self.paths[m * k] = s;
             }
@@ -757,19 +755,27 @@ impl Builder {
             *first = f.target;
         }
         self.paths_pending = self.defer_paths;
+        // Whether a decision may take the usual path (`decide_usual`): nothing replayed,
+        // explored or bound for home, under the lock.
+        let plain =
+            exclusion && self.replay.is_empty() && self.explore_until == 0 && self.home.is_none();
         // Event-driven: only steps at which some UAV arrives at a task node matter.
         loop {
-            let k0 = self.arrive.iter().copied().min().unwrap_or(u32::MAX);
-            if k0 as usize >= k {
-                break;
-            }
-            // The UAVs arriving now, in index order, gathered without a branch per UAV
-            // (into a slice: a store through the Vec would reload its pointer).
+            // The next arrival step and the UAVs arriving then, in index order, in one
+            // pass without a branch per UAV: an earlier step than the least so far starts
+            // the list again, the same step extends it (into a slice: a store through the
+            // Vec would reload its pointer).
+            let mut k0 = u32::MAX;
             let mut n = 0;
             let due = &mut self.due[..];
             for (m, &a) in self.arrive.iter().enumerate() {
+                n = if a < k0 { 0 } else { n };
                 due[n] = m as u32;
-                n += (a == k0) as usize;
+                n += (a <= k0) as usize;
+                k0 = k0.min(a);
+            }
+            if k0 as usize >= k {
+                break;
             }
             // Arrivals first, so that every decision of this step sees every visit of it.
             for d in 0..n {
@@ -779,8 +785,12 @@ impl Builder {
                 self.nodes[j as usize].last = k0 as f64;
                 let e = self.fleet[m].edge;
                 if e != NONE {
-                    unlink(&mut self.edge_head[e as usize], &mut self.edge_next, m);
-                    unlink(&mut self.nodes[j as usize].head, &mut self.node_next, m);
+                    unlink(&mut self.edge_head[e as usize], &mut self.fleet, m, |f| {
+                        &mut f.edge_next
+                    });
+                    unlink(&mut self.nodes[j as usize].head, &mut self.fleet, m, |f| {
+                        &mut f.node_next
+                    });
                     self.fleet[m].edge = NONE;
                 }
             }
@@ -789,7 +799,9 @@ impl Builder {
             }
             for d in 0..n {
                 let m = self.due[d] as usize;
-                self.decide(problem, policy, exclusion, rng, m, k0);
+                if !(plain && self.decide_usual(problem, policy, rng, m, k0)) {
+                    self.decide(problem, policy, exclusion, rng, m, k0);
+                }
             }
         }
         self.stats.uncovered = (0..inst.task_count)
@@ -798,6 +810,74 @@ impl Builder {
         self.evaluator.finish(inst)
     }
 
+    /// The usual decision, apart from [`Builder::decide`] so that its few live values stay
+    /// in registers: a policy scored in the pass (`Policy::linear`) under the lock, by
+    /// roulette, with some free candidate, none to check, and a finite positive total.
+    /// Takes it as `decide` would (the same pass, draw and commit) and returns true;
+    /// returns false, having drawn nothing and changed only scratch, when it is not the
+    /// usual case: `decide` then takes it from the start.
+    #[inline(always)]
+    fn decide_usual<P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        rng: &mut Rng,
+        m: usize,
+        k0: u32,
+    ) -> bool {
+        if policy.selection() != Selection::Roulette {
+            return false;
+        }
+        let graph = &problem.graph;
+        let f = self.fleet[m];
+        let i = f.target;
+        let arcs = graph.arcs(i);
+        let base = graph.arc_offset(i);
+        let len = arcs.len();
+        let Some(lin) = policy.linear(m, base, len) else {
+            return false;
+        };
+        let prev = if policy.taboo() { f.prev } else { NONE };
+        let edges_clear = self.nodes[i as usize].head == NONE;
+        let pass = pass!(self, base, len, prev, 2 | PENDING, edges_clear);
+        let c = problem.instance.step_seconds;
+        let now = k0 as f64;
+        let out = (
+            &mut self.free_local[..len],
+            &mut self.free_score[..len],
+            None,
+        );
+        let (count, listed_any) = match lin.r {
+            Some(r) => pass.scored(out, lin.w.iter().zip(r), |(w, r), last| {
+                w * ((now - last) * c + r)
+            }),
+            None => pass.scored(out, lin.w.iter(), |w, _| *w),
+        };
+        if listed_any || count == 0 {
+            return false;
+        }
+        let free = &self.free_score[..count];
+        let mut total = 0.0;
+        for &s in free {
+            total += s;
+        }
+        if !(total > 0.0 && total <= f64::MAX) {
+            return false;
+        }
+        // `decide`'s roulette, draw for draw.
+        let mut r = rng.random::<f64>() * total;
+        let mut j = 0;
+        for &sc in free {
+            r -= sc;
+            j += (r >= 0.0) as usize;
+        }
+        let pick = self.free_local[j.min(count - 1)] as usize;
+        let previous = (f.prev != NONE).then_some(f.prev);
+        self.commit(problem, policy, m, k0, (i, previous), (pick, false));
+        true
+    }
+
+    #[inline(never)]
     fn decide<P: Policy + ?Sized>(
         &mut self,
         problem: &Problem,
@@ -1129,16 +1209,18 @@ impl Builder {
             }
         }
         let graph = &problem.graph;
-        let arcs = graph.arcs(i);
         let base = graph.arc_offset(i);
-        let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
         self.log.push(Logged {
             step: k0,
             uav: m as u32,
             local: pick as u32,
         });
-        let a = &arcs[pick];
-        policy.chosen(&d, base + pick, a);
+        // The arc itself only where it is read (`get`, not an index: nothing is left to
+        // do for a policy that does not follow its moves).
+        if let Some(a) = graph.arcs(i).get(pick) {
+            let d = Decision::at(&self.nodes, problem, m, k0, i, previous);
+            policy.chosen(&d, base + pick, a);
+        }
         self.stats.decisions += 1;
         // Commit: the flight, the lists other UAVs check, and the positions. The fields
         // are borrowed apart, so that a store into one is known not to move another's
@@ -1147,10 +1229,7 @@ impl Builder {
             fleet,
             arrive,
             edge_head,
-            edge_next,
             nodes,
-            node_next,
-            res_next,
             moves,
             flown,
             corridors,
@@ -1165,15 +1244,16 @@ impl Builder {
         f.edge = h.edge;
         f.depart = k0;
         arrive[m] = k0 + h.segments;
-        edge_next[m] = edge_head[h.edge as usize];
+        f.edge_next = edge_head[h.edge as usize];
         edge_head[h.edge as usize] = m as u32;
-        node_next[m] = nodes[h.to as usize].head;
+        f.node_next = nodes[h.to as usize].head;
         nodes[h.to as usize].head = m as u32;
         // The return to a corridor's mouth: released when made, reserved when entering.
         if f.res_node != NONE && f.res_node == h.to {
-            unlink(&mut nodes[h.to as usize].res, res_next, m);
             f.res_node = NONE;
+            unlink(&mut nodes[h.to as usize].res, fleet, m, |f| &mut f.res_next);
         }
+        let f = &mut fleet[m];
         // Only an arc that enters a corridor (its slot the sentinel) reserves a return.
         let trip = if h.slot != h.edge {
             corridors.round_trip[base + pick]
@@ -1183,7 +1263,7 @@ impl Builder {
         if trip > 0 && ((k0 + trip) as usize) < self.horizon {
             f.res_node = i;
             f.res_step = k0 + trip;
-            res_next[m] = nodes[i as usize].res;
+            f.res_next = nodes[i as usize].res;
             nodes[i as usize].res = m as u32;
         }
         match self.record {
@@ -1198,9 +1278,10 @@ impl Builder {
             Moves::All => moves.push((m as u32, h.edge)),
         }
         if self.track_flown {
-            flown[m] += a.length;
+            flown[m] += graph.arcs(i)[pick].length;
         }
         if !self.defer_paths {
+            let a = &graph.arcs(i)[pick];
             fly(
                 &mut self.paths,
                 self.horizon,
@@ -1407,12 +1488,9 @@ fn fly(paths: &mut [u32], k: usize, m: usize, k0: u32, i: u32, a: &Arc, e: &Disc
 /// reservations, borrowed from the builder for one decision.
 struct Traffic<'a> {
     nodes: &'a [NodeCell],
-    node_next: &'a [u32],
     edge_head: &'a [u32],
-    edge_next: &'a [u32],
     arrive: &'a [u32],
     fleet: &'a [Flight],
-    res_next: &'a [u32],
     corridors: &'a Corridors,
     horizon: usize,
 }
@@ -1446,7 +1524,7 @@ impl Traffic<'_> {
             if meets_in_time {
                 conflicts += 1;
             }
-            o = self.edge_next[ou];
+            o = other.edge_next;
         }
         // Into a corridor from its mouth: the return to the mouth is already fixed.
         let trip = self.corridors.round_trip[arc];
@@ -1467,9 +1545,9 @@ impl Traffic<'_> {
             if self.arrive[o as usize] == step {
                 n += 1;
             }
-            o = self.node_next[o as usize];
+            o = self.fleet[o as usize].node_next;
         }
-        n + reserved(cell.res, self.res_next, self.fleet, step, m)
+        n + reserved(cell.res, self.fleet, step, m)
     }
 }
 
@@ -1551,9 +1629,9 @@ impl Builder {
                 ..Flight::default()
             };
             self.arrive[m] = left;
-            self.edge_next[m] = self.edge_head[e_idx as usize];
+            self.fleet[m].edge_next = self.edge_head[e_idx as usize];
             self.edge_head[e_idx as usize] = m as u32;
-            self.node_next[m] = self.nodes[to as usize].head;
+            self.fleet[m].node_next = self.nodes[to as usize].head;
             self.nodes[to as usize].head = m as u32;
         }
     }
@@ -1654,31 +1732,35 @@ impl Corridors {
 }
 
 /// Reservations at `node` for step `step` held by UAVs other than `m`.
-fn reserved(head: u32, next: &[u32], fleet: &[Flight], step: u32, m: usize) -> u32 {
+fn reserved(head: u32, fleet: &[Flight], step: u32, m: usize) -> u32 {
     let mut n = 0;
     let mut o = head;
     while o != NONE {
-        if fleet[o as usize].res_step == step && o as usize != m {
+        let f = &fleet[o as usize];
+        if f.res_step == step && o as usize != m {
             n += 1;
         }
-        o = next[o as usize];
+        o = f.res_next;
     }
     n
 }
 
-/// Removes UAV `m` from the list starting at `head`.
-fn unlink(head: &mut u32, next: &mut [u32], m: usize) {
+/// Removes UAV `m` from the list starting at `head`, linked by the field `next` of each
+/// flight.
+#[inline(always)]
+fn unlink(head: &mut u32, fleet: &mut [Flight], m: usize, next: impl Fn(&mut Flight) -> &mut u32) {
     let mut cur = *head;
     if cur == m as u32 {
-        *head = next[m];
-        next[m] = NONE;
+        let own = next(&mut fleet[m]);
+        *head = *own;
+        *own = NONE;
         return;
     }
     while cur != NONE {
-        let n = next[cur as usize];
+        let n = *next(&mut fleet[cur as usize]);
         if n == m as u32 {
-            next[cur as usize] = next[m];
-            next[m] = NONE;
+            let own = std::mem::replace(next(&mut fleet[m]), NONE);
+            *next(&mut fleet[cur as usize]) = own;
             return;
         }
         cur = n;
