@@ -296,9 +296,9 @@ pub fn estimate(work: &Work) -> Estimate {
 
     // A builder: its M × K path (u32), per-UAV and per-node tables.
     let builder = 4.0 * steps + 64.0 * w.uavs + 48.0 * w.nodes + 16.0 * w.edges;
-    // Pheromone τ, τ^α and stamps per edge and layer, weights per arc and layer, plus η^β,
-    // the arc's edge and R_j's offset once.
-    let pheromone = 24.0 * w.layers * w.edges + 8.0 * w.layers * w.arcs + 20.0 * w.arcs;
+    // Pheromone τ, τ^α and stamps per edge and layer, weights with R_j's offset per arc
+    // and layer, plus η^β and the arc's edge once.
+    let pheromone = 24.0 * w.layers * w.edges + 16.0 * w.layers * w.arcs + 12.0 * w.arcs;
     // The best plan, the returned plan, and the plan file's text (pretty JSON, about 16
     // bytes an entry) with its parsed value while it is written.
     let plan = 4.0 * steps * 2.0 + 16.0 * steps + 8.0 * steps;

@@ -218,28 +218,21 @@ impl ColonyConfig {
 
 /// The transition rule (19) with per-iteration cached τ^α η^β.
 struct ColonyPolicy<'a> {
-    weights: &'a [f64],
+    /// Per layer and arc: τ^α η^β, and c - T_j + T0 so that R_j is one addition per
+    /// candidate; side by side, as a decision reads both.
+    weights: &'a [[f64; 2]],
     arcs: usize,
     per_uav: bool,
     greedy: bool,
-    /// c - T_j + T0 per arc, so that R_j is one addition per candidate.
-    r_offset: &'a [f64],
 }
 
 impl<'a> ColonyPolicy<'a> {
-    fn new(
-        weights: &'a [f64],
-        r_offset: &'a [f64],
-        arcs: usize,
-        layers: usize,
-        greedy: bool,
-    ) -> Self {
+    fn new(weights: &'a [[f64; 2]], arcs: usize, layers: usize, greedy: bool) -> Self {
         ColonyPolicy {
             weights,
             arcs,
             per_uav: layers > 1,
             greedy,
-            r_offset,
         }
     }
 }
@@ -248,10 +241,10 @@ impl Policy for ColonyPolicy<'_> {
     #[inline]
     fn score(&mut self, d: &Decision<'_>, arc_index: usize, arc: &Arc) -> f64 {
         let layer = if self.per_uav { d.uav } else { 0 };
-        let w = self.weights[layer * self.arcs + arc_index];
+        let [w, r] = self.weights[layer * self.arcs + arc_index];
         if self.greedy {
             // (18): R_j = f_{k,j} + c - T_j + T0 > 0 since T0 = max T.
-            w * (d.waiting(arc.to) + self.r_offset[arc_index])
+            w * (d.waiting(arc.to) + r)
         } else {
             w
         }
@@ -261,10 +254,12 @@ impl Policy for ColonyPolicy<'_> {
     fn linear(&self, uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
         let layer = if self.per_uav { uav } else { 0 };
         let start = layer * self.arcs + base;
-        Some(Linear {
-            w: &self.weights[start..start + len],
-            // `score`'s expression: w (f + c - T_j + T0), f = (now - last) c.
-            r: self.greedy.then(|| &self.r_offset[base..base + len]),
+        let pairs = &self.weights[start..start + len];
+        // `score`'s expression: w (f + c - T_j + T0), f = (now - last) c.
+        Some(if self.greedy {
+            Linear::PairWr(pairs)
+        } else {
+            Linear::PairW(pairs)
         })
     }
 
@@ -283,16 +278,15 @@ impl Policy for ColonyPolicy<'_> {
         if self.greedy {
             let now = d.now();
             let c = d.step_seconds();
-            let r = &self.r_offset[base..base + arcs.len()];
             for (o, &l) in out.iter_mut().zip(locals) {
                 let l = l as usize;
                 // The expression of `score`, term for term: the same bits (the rare paths
                 // that score every arc go through `score`).
-                *o = w[l] * ((now - d.last(arcs[l].to)) * c + r[l]);
+                *o = w[l][0] * ((now - d.last(arcs[l].to)) * c + w[l][1]);
             }
         } else {
             for (o, &l) in out.iter_mut().zip(locals) {
-                *o = w[l as usize];
+                *o = w[l as usize][0];
             }
         }
         true
@@ -405,8 +399,8 @@ pub struct ColonyRun<'p> {
     arc_edge: Vec<u32>,
     tau: Vec<f64>,
     tau_alpha: Vec<f64>,
-    weights: Vec<f64>,
-    r_offset: Vec<f64>,
+    /// Per layer and arc: [τ^α η^β, c - T_j + T0] ([`ColonyPolicy`]).
+    weights: Vec<[f64; 2]>,
     slots: Vec<AntSlot>,
     stamp: Vec<u64>,
     best: Option<(Costs, BuildStats)>,
@@ -495,8 +489,10 @@ impl<'p> ColonyRun<'p> {
             arc_edge,
             tau: vec![p.tau0; layers * edges],
             tau_alpha: vec![0.0; layers * edges],
-            weights: vec![0.0; layers * arcs],
-            r_offset,
+            weights: (0..layers)
+                .flat_map(|_| &r_offset)
+                .map(|&r| [0.0, r])
+                .collect(),
             slots,
             stamp: vec![u64::MAX; layers * edges],
             best: None,
@@ -523,7 +519,7 @@ impl<'p> ColonyRun<'p> {
             let tau_alpha = &self.tau_alpha[l * self.edges..(l + 1) * self.edges];
             let w = &mut self.weights[l * self.arcs..(l + 1) * self.arcs];
             for ((w, &e), &eb) in w.iter_mut().zip(&self.arc_edge).zip(&self.eta_beta) {
-                *w = tau_alpha[e as usize] * eb;
+                w[0] = tau_alpha[e as usize] * eb;
             }
         }
     }
@@ -531,13 +527,7 @@ impl<'p> ColonyRun<'p> {
     /// Ant `z` of the current iteration (its own random stream) with `slot`'s builder.
     fn build(&self, z: usize, slot: &mut Slot) -> Costs {
         let mut rng = rng::stream(self.seed, self.iteration as u64, z as u64);
-        let mut pol = ColonyPolicy::new(
-            &self.weights,
-            &self.r_offset,
-            self.arcs,
-            self.layers,
-            self.config.greedy,
-        );
+        let mut pol = ColonyPolicy::new(&self.weights, self.arcs, self.layers, self.config.greedy);
         slot.costs = slot
             .builder
             .build(self.problem, &mut pol, self.config.exclusion, &mut rng);
@@ -672,8 +662,7 @@ impl<'p> ColonyRun<'p> {
 /// A colony run's last transition rule, owned: `omaco-ls` continues plans with it.
 #[derive(Debug, Clone)]
 pub(crate) struct Transition {
-    weights: Vec<f64>,
-    r_offset: Vec<f64>,
+    weights: Vec<[f64; 2]>,
     arcs: usize,
     layers: usize,
     greedy: bool,
@@ -681,13 +670,7 @@ pub(crate) struct Transition {
 
 impl Transition {
     pub(crate) fn policy(&self) -> impl Policy + '_ {
-        ColonyPolicy::new(
-            &self.weights,
-            &self.r_offset,
-            self.arcs,
-            self.layers,
-            self.greedy,
-        )
+        ColonyPolicy::new(&self.weights, self.arcs, self.layers, self.greedy)
     }
 }
 
@@ -697,7 +680,6 @@ impl ColonyRun<'_> {
         self.refresh_weights();
         let t = Transition {
             weights: std::mem::take(&mut self.weights),
-            r_offset: std::mem::take(&mut self.r_offset),
             arcs: self.arcs,
             layers: self.layers,
             greedy: self.config.greedy,

@@ -154,8 +154,8 @@ pub trait Policy {
     /// The scores of UAV `uav`'s decision at the node whose arcs start at flat index `base`
     /// (`len` of them) as one expression over per-arc tables, for the builder to compute
     /// in its pass over the candidates: `w[l] * ((now - last(to)) * c + r[l])`, or `w[l]`
-    /// where `r` is `None` (`now` and `last` as [`Decision::now`] and [`Decision::last`],
-    /// c the step seconds). The values must be those of [`Policy::score`], bit for bit,
+    /// ([`Linear`]; `now` and `last` as [`Decision::now`] and [`Decision::last`], c the
+    /// step seconds). The values must be those of [`Policy::score`], bit for bit,
     /// and the policy's scores must have no side effect. `None` (the default): the
     /// builder asks [`Policy::score_some`] or [`Policy::score_all`].
     fn linear(&self, _uav: usize, _base: usize, _len: usize) -> Option<Linear<'_>> {
@@ -177,11 +177,23 @@ pub trait Policy {
 }
 
 /// The per-arc tables of a decision's scores ([`Policy::linear`]), `len` entries each, by
-/// the position of the arc at its node.
+/// the position of the arc at its node: `w[l]`, or from pairs `[w, r]` of one table
+/// (one cache line holds both terms of four arcs) `w` alone or `w * ((now - last(to)) *
+/// c + r)`.
 #[derive(Debug, Clone, Copy)]
-pub struct Linear<'a> {
-    pub w: &'a [f64],
-    pub r: Option<&'a [f64]>,
+pub enum Linear<'a> {
+    W(&'a [f64]),
+    PairW(&'a [[f64; 2]]),
+    PairWr(&'a [[f64; 2]]),
+}
+
+impl Linear<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Linear::W(w) => w.len(),
+            Linear::PairW(p) | Linear::PairWr(p) => p.len(),
+        }
+    }
 }
 
 /// Counts of one construction.
@@ -419,11 +431,11 @@ pub struct Builder {
     candidates: Vec<Candidate>,
     /// What a colony's deposit reads of the moves (`Moves`), and the list kept: (uav,
     /// edge) of every move in order, or (0, edge) of each edge on its first use; `seen`
-    /// stamps the edges used in construction `round`.
+    /// has a bit per edge, set once the construction used it (a bit, not a stamp per edge:
+    /// on a large site the stamps are a cache miss per decision, the bits stay in cache).
     record: Moves,
     moves: Vec<(u32, u32)>,
-    seen: Vec<u32>,
-    round: u32,
+    seen: Vec<u64>,
     /// Metres flown per UAV, kept only where asked (`track_flown`: a deposit by path
     /// length); the lengths are a read per decision that nothing else needs.
     flown: Vec<f64>,
@@ -506,7 +518,6 @@ impl Builder {
             record: Moves::Nothing,
             moves: Vec::new(),
             seen: Vec::new(),
-            round: 0,
             flown: vec![0.0; m],
             track_flown: false,
             evaluator: Evaluator::new(&problem.instance),
@@ -551,7 +562,7 @@ impl Builder {
         match record {
             Moves::Nothing => {}
             Moves::Edges => {
-                self.seen = vec![0; problem.graph.edges().len()];
+                self.seen = vec![0; problem.graph.edges().len().div_ceil(64)];
                 self.moves.reserve(problem.graph.edges().len());
             }
             Moves::All => self.moves.reserve(k * self.uavs / 2 + 16),
@@ -724,14 +735,7 @@ impl Builder {
         }
         self.nodes.fill(NodeCell::EMPTY);
         self.moves.clear();
-        if self.record == Moves::Edges {
-            // A new stamp per construction; all edges unseen again when it wraps.
-            self.round = self.round.wrapping_add(1);
-            if self.round == 0 {
-                self.seen.fill(0);
-                self.round = 1;
-            }
-        }
+        self.seen.fill(0);
         self.flown.fill(0.0);
         self.stats = BuildStats::default();
         policy.reset(self.uavs);
@@ -847,11 +851,12 @@ impl Builder {
             &mut self.free_score[..len],
             None,
         );
-        let (count, listed_any) = match lin.r {
-            Some(r) => pass.scored(out, lin.w.iter().zip(r), |(w, r), last| {
-                w * ((now - last) * c + r)
-            }),
-            None => pass.scored(out, lin.w.iter(), |w, _| *w),
+        let (count, listed_any) = match lin {
+            Linear::PairWr(p) => {
+                pass.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
+            }
+            Linear::PairW(p) => pass.scored(out, p.iter(), |&[w, _], _| w),
+            Linear::W(w) => pass.scored(out, w.iter(), |w, _| *w),
         };
         if listed_any || count == 0 {
             return false;
@@ -925,18 +930,19 @@ impl Builder {
         let (count, listed_any) = if let Some(lin) = linear {
             let c = problem.instance.step_seconds;
             let now = k0 as f64;
-            debug_assert!(lin.w.len() == len && lin.r.is_none_or(|r| r.len() == len));
+            debug_assert!(lin.len() == len);
             let out = (
                 &mut self.free_local[..len],
                 &mut self.free_score[..len],
                 flagging.then(|| (&mut self.flags[..len], &mut self.scores[..len])),
             );
-            match lin.r {
+            match lin {
                 // The expression of the policy's `score`, term for term: the same bits.
-                Some(r) => pass.scored(out, lin.w.iter().zip(r), |(w, r), last| {
-                    w * ((now - last) * c + r)
-                }),
-                None => pass.scored(out, lin.w.iter(), |w, _| *w),
+                Linear::PairWr(p) => {
+                    pass.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
+                }
+                Linear::PairW(p) => pass.scored(out, p.iter(), |&[w, _], _| w),
+                Linear::W(w) => pass.scored(out, w.iter(), |w, _| *w),
             }
         } else {
             pass.packed(&mut self.flags[..len], &mut self.free_local[..len])
@@ -1269,9 +1275,10 @@ impl Builder {
         match self.record {
             Moves::Nothing => {}
             Moves::Edges => {
-                let seen = &mut self.seen[h.edge as usize];
-                if *seen != self.round {
-                    *seen = self.round;
+                let (word, bit) = (h.edge as usize / 64, 1u64 << (h.edge % 64));
+                let seen = &mut self.seen[word];
+                if *seen & bit == 0 {
+                    *seen |= bit;
                     moves.push((0, h.edge));
                 }
             }

@@ -74,10 +74,7 @@ impl Policy for Transition<'_> {
 
     /// The probabilities are a per-arc table: scored in the builder's pass.
     fn linear(&self, _uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
-        Some(Linear {
-            w: &self.p[base..base + len],
-            r: None,
-        })
+        Some(Linear::W(&self.p[base..base + len]))
     }
 }
 
