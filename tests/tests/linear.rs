@@ -14,12 +14,16 @@ use omaco_tests::{RandomScenario, SplitMix64, config, scenario};
 use proptest::prelude::*;
 
 /// Scores `w (f + r)` (greedy) or `w` per arc, from tables; `fused` says whether the
-/// builder is told so (`linear`) or asks `score`.
+/// builder is told so (`linear`) or asks `score`. The fused tables come as pairs `[w, r]`
+/// (`Linear::PairWr`, `Linear::PairW`: the colony's) or, for `w` alone on even seeds, as
+/// a table of their own (`Linear::W`: markov's).
 struct Table {
     w: Vec<f64>,
     r: Vec<f64>,
+    pairs: Vec<[f64; 2]>,
     greedy: bool,
     fused: bool,
+    plain_w: bool,
 }
 
 impl Policy for Table {
@@ -32,9 +36,11 @@ impl Policy for Table {
     }
 
     fn linear(&self, _uav: usize, base: usize, len: usize) -> Option<Linear<'_>> {
-        self.fused.then(|| Linear {
-            w: &self.w[base..base + len],
-            r: self.greedy.then(|| &self.r[base..base + len]),
+        let pairs = &self.pairs[base..base + len];
+        self.fused.then(|| match (self.greedy, self.plain_w) {
+            (true, _) => Linear::PairWr(pairs),
+            (false, false) => Linear::PairW(pairs),
+            (false, true) => Linear::W(&self.w[base..base + len]),
         })
     }
 }
@@ -92,17 +98,22 @@ fn problem_of(sc: &RandomScenario, looped: bool) -> Problem {
 /// first difference.
 fn same_both_ways(problem: &Problem, seed: u64, exclusion: bool, greedy: bool) {
     let (w, r) = tables(problem.graph.arc_count(), seed);
+    let pairs: Vec<[f64; 2]> = w.iter().zip(&r).map(|(&w, &r)| [w, r]).collect();
     let mut fused = Table {
         w: w.clone(),
         r: r.clone(),
+        pairs: pairs.clone(),
         greedy,
         fused: true,
+        plain_w: seed % 2 == 0,
     };
     let mut plain = Table {
         w,
         r,
+        pairs,
         greedy,
         fused: false,
+        plain_w: false,
     };
     let mut a = Builder::new(problem);
     let mut b = Builder::new(problem);
