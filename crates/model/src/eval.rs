@@ -113,28 +113,30 @@ impl Evaluation {
 /// What a visit reads and writes of one task node, in one place: one record (one bounds
 /// check), two to a cache line; what only a node's first visit or `finish` reads is
 /// apart ([`Cold`]), so that a large site's records take half the cache.
+/// What every visit of a node reads and writes: 16 bytes, four to a cache line (on a
+/// large site the record of the node a UAV arrives at is a miss, and half the size is
+/// twice the nodes in cache).
 #[derive(Debug, Clone, Default)]
-#[repr(align(32))]
+#[repr(align(16))]
 struct Node {
     last: u32,
-    /// The first visit of the plan (a loop's wrap period ends there).
-    first: u32,
     visits: u32,
     max_period: u32,
-    /// 0-based steps `lo..hi` over which the node counts (`Instance::task_span`; `hi` in
-    /// [`Cold`]): a node added mid-horizon starts at `lo` as at a cold start; visits
-    /// outside are no visits of the plan. `len` is `hi - lo` (0 for an empty span), so
-    /// that the span is one comparison.
-    lo: u32,
-    len: u32,
     /// Periods ended at the node so far (the wrap period included once `finish` adds it).
     periods: u32,
 }
 
-/// What only a node's first visit and `finish` read of it.
+/// What only a node's first visit, a node with a span of its own, and `finish` read of it.
 #[derive(Debug, Clone, Copy)]
 struct Cold {
-    /// The end of the node's span (`Node::lo`).
+    /// The first visit of the plan (a loop's wrap period ends there).
+    first: u32,
+    /// 0-based steps `lo..hi` over which the node counts (`Instance::task_span`): a node
+    /// added mid-horizon starts at `lo` as at a cold start; visits outside are no visits
+    /// of the plan. `len` is `hi - lo` (0 for an empty span), so that the span is one
+    /// comparison.
+    lo: u32,
+    len: u32,
     hi: u32,
     /// f_{1,i} / c of a plan that starts from a state (0 at a cold start): the first
     /// period of a node is measured from its last visit before step 1.
@@ -143,6 +145,9 @@ struct Cold {
 
 impl Cold {
     const START: Cold = Cold {
+        first: NEVER,
+        lo: 0,
+        len: u32::MAX,
         hi: u32::MAX,
         origin: 0,
     };
@@ -158,22 +163,19 @@ impl Node {
     /// A cold start.
     fn clear(&mut self) {
         self.last = NEVER;
-        self.first = NEVER;
         self.visits = 0;
         self.max_period = 0;
-        self.lo = 0;
-        self.len = u32::MAX;
         self.periods = 0;
     }
-    fn wrap_steps(&self, horizon: u32) -> Option<u32> {
-        (self.last != NEVER).then(|| horizon - self.last + self.first)
+    fn wrap_steps(&self, cold: &Cold, horizon: u32) -> Option<u32> {
+        (self.last != NEVER).then(|| horizon - self.last + cold.first)
     }
 
     /// f at the node's last step (K, or the step it was removed), in steps.
     fn tail_steps(&self, cold: &Cold, horizon: u32) -> u32 {
         let end = horizon.min(cold.hi).saturating_sub(1);
         if self.last == NEVER {
-            return end.saturating_sub(self.lo) + cold.origin;
+            return end.saturating_sub(cold.lo) + cold.origin;
         }
         end.saturating_sub(self.last)
     }
@@ -190,6 +192,9 @@ pub struct Evaluator {
     /// from its last visit to its first of the next lap, K - last + first steps.
     looped: bool,
     wrapped: bool,
+    /// Some node has a span of its own (`Instance::task_spans`): a visit reads its
+    /// [`Cold`] record.
+    spans: bool,
     /// Every period as it ends, (node, steps), in step order (a loop's wrap periods last,
     /// added by `finish`): one sequential stream. Per-node lists written as visits come
     /// were a scattered write per visit, a third of a 10,000-node construction's time.
@@ -226,18 +231,19 @@ impl Evaluator {
         self.looped = instance.is_loop();
         let state = instance.state.is_some();
         let spans = instance.task_spans.is_some();
+        self.spans = spans;
         if !state && !spans {
             return;
         }
-        for (i, (s, cold)) in self.nodes.iter_mut().zip(&mut self.cold).enumerate() {
+        for (i, cold) in self.cold.iter_mut().enumerate() {
             if state {
                 cold.origin = instance.initial_waiting(i);
             }
             if spans {
                 let (lo, hi) = instance.task_span(i);
-                s.lo = lo as u32;
+                cold.lo = lo as u32;
                 cold.hi = hi as u32;
-                s.len = cold.hi.saturating_sub(s.lo);
+                cold.len = cold.hi.saturating_sub(cold.lo);
             }
         }
     }
@@ -252,6 +258,7 @@ impl Evaluator {
         self.cold.clear();
         self.cold.resize(task_count, Cold::START);
         self.wrapped = false;
+        self.spans = false;
         self.log.clear();
         self.entropy.clear();
         self.entropy.resize(task_count, 0.0);
@@ -264,20 +271,27 @@ impl Evaluator {
     pub fn visit(&mut self, node: u32, k0: u32) -> Option<u32> {
         let s = &mut self.nodes[node as usize];
         let last = s.last;
-        // Outside lo..hi, k0 - lo wraps to at least len.
-        if last == k0 || k0.wrapping_sub(s.lo) >= s.len {
+        if last == k0 {
             return None;
+        }
+        // Outside lo..hi, k0 - lo wraps to at least len.
+        if self.spans {
+            let cold = &self.cold[node as usize];
+            if k0.wrapping_sub(cold.lo) >= cold.len {
+                return None;
+            }
         }
         s.visits += 1;
         s.last = k0;
         let period = if last == NEVER {
             // Once per node: a loop's first visit ends the period across the wrap, which
             // `finish` adds; k = 1 ends none at a cold start, nor a node's first step.
-            s.first = k0;
-            if k0 == s.lo || self.looped {
+            let cold = &mut self.cold[node as usize];
+            cold.first = k0;
+            if k0 == cold.lo || self.looped {
                 return None;
             }
-            k0 - s.lo + self.cold[node as usize].origin
+            k0 - cold.lo + cold.origin
         } else {
             k0 - last
         };
@@ -338,8 +352,8 @@ impl Evaluator {
         let horizon = instance.horizon as u32;
         if self.looped && !self.wrapped {
             self.wrapped = true;
-            for (i, s) in self.nodes.iter_mut().enumerate() {
-                if let Some(p) = s.wrap_steps(horizon) {
+            for (i, (s, cold)) in self.nodes.iter_mut().zip(&self.cold).enumerate() {
+                if let Some(p) = s.wrap_steps(cold, horizon) {
                     s.max_period = s.max_period.max(p);
                     s.periods += 1;
                     self.log.push((i as u32, p));
@@ -374,7 +388,7 @@ impl Evaluator {
         if !self.looped {
             return None;
         }
-        self.nodes[i].wrap_steps(horizon)
+        self.nodes[i].wrap_steps(&self.cold[i], horizon)
     }
 
     /// The periods of the log grouped by node, in step order within each node
