@@ -105,7 +105,7 @@ fn same_both_ways(problem: &Problem, seed: u64, exclusion: bool, greedy: bool) {
         pairs: pairs.clone(),
         greedy,
         fused: true,
-        plain_w: seed % 2 == 0,
+        plain_w: seed & 1 == 0,
     };
     let mut plain = Table {
         w,
