@@ -273,7 +273,8 @@ impl Discretised {
             .map(|i| self.virtual_edge[i])
     }
 
-    /// Task neighbours of task node `i`, sorted by target.
+    /// Task neighbours of task node `i`, sorted by target (in a [`Discretised::renumbered`]
+    /// copy: in the order of the original's).
     #[inline]
     pub fn arcs(&self, i: u32) -> &[Arc] {
         &self.arcs[self.arc_offsets[i as usize] as usize..self.arc_offsets[i as usize + 1] as usize]
@@ -304,6 +305,127 @@ impl Discretised {
     pub fn arc_count(&self) -> usize {
         self.arcs.len()
     }
+
+    /// The same graph with task node `i` numbered `new_of[i]` (a permutation of
+    /// 0..task_count): the edges keep their order and ends (`a`, `b`), so the virtual
+    /// nodes keep their numbers, and each node keeps its arcs in the original's order,
+    /// targets renumbered. A construction that reads arcs by their position at a node
+    /// then takes the same decisions on either graph. `None` if `new_of` is no such
+    /// permutation.
+    pub fn renumbered(&self, new_of: &[u32]) -> Option<Discretised> {
+        let n = self.task_count;
+        if new_of.len() != n {
+            return None;
+        }
+        let mut old_of = vec![u32::MAX; n];
+        for (old, &new) in new_of.iter().enumerate() {
+            let slot = old_of.get_mut(new as usize)?;
+            if *slot != u32::MAX {
+                return None;
+            }
+            *slot = old as u32;
+        }
+        let map = |v: u32| {
+            if (v as usize) < n {
+                new_of[v as usize]
+            } else {
+                v
+            }
+        };
+        let mut positions = self.positions.clone();
+        for (old, &new) in new_of.iter().enumerate() {
+            positions[new as usize] = self.positions[old];
+        }
+        let edges = self
+            .edges
+            .iter()
+            .map(|e| DiscreteEdge {
+                a: map(e.a),
+                b: map(e.b),
+                ..*e
+            })
+            .collect();
+        let mut arc_offsets = Vec::with_capacity(n + 1);
+        let mut arcs = Vec::with_capacity(self.arcs.len());
+        arc_offsets.push(0);
+        for &old in &old_of {
+            arcs.extend(self.arcs(old).iter().map(|a| Arc {
+                to: map(a.to),
+                ..*a
+            }));
+            arc_offsets.push(arcs.len() as u32);
+        }
+        let pairs: Vec<(u32, u32)> = (self.adjacency.pairs().into_iter())
+            .map(|(a, b)| (map(a), map(b)))
+            .collect();
+        Some(Discretised {
+            task_count: n,
+            segment_length: self.segment_length,
+            adjacency: Adjacency::from_edges(positions.len(), &pairs),
+            positions,
+            edges,
+            arc_offsets,
+            arcs,
+            virtual_edge: self.virtual_edge.clone(),
+        })
+    }
+
+    /// A numbering of the task nodes (`new_of[i]` for node i) that keeps nodes close in
+    /// the plane close in number: their order along a Hilbert curve over the bounding
+    /// box (ties by index). Neighbours then share cache lines in per-node tables, which
+    /// on a large site a construction reads at random otherwise.
+    pub fn locality_order(&self) -> Vec<u32> {
+        let n = self.task_count;
+        let task = &self.positions[..n];
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in task {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        const SIDE: u32 = 1 << 16;
+        let cell = |p: &[f64; 2], d: usize| {
+            let span = hi[d] - lo[d];
+            if span > 0.0 {
+                (((p[d] - lo[d]) / span) * f64::from(SIDE - 1)) as u32
+            } else {
+                0
+            }
+        };
+        let mut by_curve: Vec<(u64, u32)> = task
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (hilbert(cell(p, 0), cell(p, 1), SIDE), i as u32))
+            .collect();
+        by_curve.sort_unstable();
+        let mut new_of = vec![0u32; n];
+        for (new, &(_, old)) in by_curve.iter().enumerate() {
+            new_of[old as usize] = new as u32;
+        }
+        new_of
+    }
+}
+
+/// The distance along the Hilbert curve of `side` × `side` cells (a power of two) of
+/// cell (x, y).
+fn hilbert(mut x: u32, mut y: u32, side: u32) -> u64 {
+    let mut d = 0u64;
+    let mut s = side / 2;
+    while s > 0 {
+        let rx = u32::from(x & s != 0);
+        let ry = u32::from(y & s != 0);
+        d += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
+        if ry == 0 {
+            if rx == 1 {
+                x = side - 1 - x;
+                y = side - 1 - y;
+            }
+            std::mem::swap(&mut x, &mut y);
+        }
+        s /= 2;
+    }
+    d
 }
 
 #[cfg(test)]
@@ -374,5 +496,104 @@ mod tests {
     fn bad_segment_length_is_refused() {
         assert!(Discretised::new(&line(), 0.0).is_err());
         assert!(Discretised::new(&line(), f64::NAN).is_err());
+    }
+
+    /// A grid of `w` × `h` nodes numbered row by row, with edges to the right and down.
+    fn grid(w: usize, h: usize) -> Topology {
+        let nodes = (0..w * h)
+            .map(|i| Node {
+                id: i.to_string(),
+                x: (i % w) as f64 * 90.0,
+                y: (i / w) as f64 * 70.0,
+            })
+            .collect();
+        let mut edges = Vec::new();
+        for i in 0..w * h {
+            if i % w + 1 < w {
+                edges.push(EdgeInput {
+                    a: i,
+                    b: i + 1,
+                    length: None,
+                });
+            }
+            if i + w < w * h {
+                edges.push(EdgeInput {
+                    a: i,
+                    b: i + w,
+                    length: None,
+                });
+            }
+        }
+        Topology::new(nodes, &edges).unwrap()
+    }
+
+    #[test]
+    fn a_renumbered_copy_is_the_same_graph_in_other_numbers() {
+        let d = Discretised::new(&grid(7, 5), 40.0).unwrap();
+        let new_of = d.locality_order();
+        let mut seen = new_of.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..35).collect::<Vec<u32>>(), "a permutation");
+        assert_ne!(
+            new_of,
+            (0..35).collect::<Vec<u32>>(),
+            "row order is not the curve's"
+        );
+        let r = d.renumbered(&new_of).unwrap();
+        let map = |v: u32| {
+            if (v as usize) < 35 {
+                new_of[v as usize]
+            } else {
+                v
+            }
+        };
+        assert_eq!(r.task_count(), d.task_count());
+        assert_eq!(r.node_count(), d.node_count());
+        assert_eq!(r.arc_count(), d.arc_count());
+        for old in 0..35u32 {
+            assert_eq!(r.position(map(old)), d.position(old));
+            // The same arcs in the same order, targets renumbered.
+            let (a, b) = (d.arcs(old), r.arcs(map(old)));
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(b) {
+                assert_eq!((map(x.to), x.edge, x.segments), (y.to, y.edge, y.segments));
+                assert_eq!(x.length, y.length);
+            }
+        }
+        for v in 35..d.node_count() as u32 {
+            assert_eq!(r.position(v), d.position(v));
+            assert_eq!(r.edge_of_virtual(v), d.edge_of_virtual(v));
+        }
+        for (x, y) in d.edges().iter().zip(r.edges()) {
+            assert_eq!(
+                (map(x.a), map(x.b), x.first_virtual),
+                (y.a, y.b, y.first_virtual)
+            );
+            // Virtual nodes are numbered from the same end.
+            for t in 0..=x.segments {
+                assert_eq!(map(x.node_at(x.a, t)), y.node_at(y.a, t));
+            }
+        }
+        let pairs = d.adjacency().pairs();
+        assert_eq!(pairs.len(), r.adjacency().pairs().len());
+        for (a, b) in pairs {
+            assert!(r.adjacency().contains(map(a), map(b)));
+        }
+        // Neighbours are closer in number along the curve than row by row.
+        let spread = |g: &Discretised| -> u64 {
+            (0..35u32)
+                .flat_map(|i| g.arcs(i).iter().map(move |a| u64::from(a.to.abs_diff(i))))
+                .sum()
+        };
+        assert!(spread(&r) < spread(&d), "{} vs {}", spread(&r), spread(&d));
+    }
+
+    #[test]
+    fn a_numbering_that_is_no_permutation_is_refused() {
+        let d = Discretised::new(&line(), 40.0).unwrap();
+        assert!(d.renumbered(&[0, 1]).is_none(), "too short");
+        assert!(d.renumbered(&[0, 1, 1]).is_none(), "twice the same");
+        assert!(d.renumbered(&[0, 1, 3]).is_none(), "out of range");
+        assert!(d.renumbered(&[2, 0, 1]).is_some());
     }
 }
