@@ -15,7 +15,9 @@
 use std::fmt;
 
 use omaco_graph::{Discretised, EdgeInput, Node, Topology};
-use omaco_model::{CostSettings, Instance, Plan, Reading};
+use omaco_model::{
+    CostSettings, HorizonMode, Instance, Plan, Problem, Reading, Scenario, SolverTable,
+};
 use proptest::prelude::*;
 
 /// The speed of every generated scenario, m/s (the paper's v).
@@ -233,6 +235,32 @@ impl RandomScenario {
     }
 
     /// The instance under another reading of J1.
+    /// The scenario as a planner takes it, its horizon once or (`looped`) as a loop.
+    pub fn problem(&self, looped: bool) -> Problem {
+        let mut instance = self.instance.clone();
+        if looped {
+            instance.cost.mode = HorizonMode::Loop;
+        }
+        let scenario = Scenario {
+            name: instance.name.clone(),
+            topology: self.topology.clone(),
+            complete: false,
+            periods: instance.periods.clone(),
+            segment_length: self.segment_length,
+            speed: self.segment_length / instance.step_seconds,
+            starts: instance.starts.iter().map(|&s| s as usize).collect(),
+            shared_start: self.shared_start,
+            steps: instance.horizon,
+            cost: instance.cost,
+            solver: SolverTable::default(),
+        };
+        Problem {
+            scenario,
+            graph: self.graph.clone(),
+            instance,
+        }
+    }
+
     pub fn instance_with(&self, reading: Reading) -> Instance {
         with_reading(&self.instance, reading)
     }

@@ -10,7 +10,7 @@ use omaco_model::bounds::{
     self, entropy_bound, entropy_bound_met, fleet_bound, j_lower, j_lower_met, min_fleet,
     min_period_factor,
 };
-use omaco_model::{Instance, Plan, Problem, Reading, Scenario, SolverTable, check, evaluate};
+use omaco_model::{Instance, Plan, Reading, check, evaluate};
 use omaco_solver::Silent;
 use omaco_tests::{RandomScenario, config, random_walk, scenario, with_reading};
 use proptest::prelude::*;
@@ -108,28 +108,6 @@ fn check_walk(sc: &RandomScenario, plan: &Plan) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-fn problem_of(sc: &RandomScenario) -> Problem {
-    let starts: Vec<usize> = sc.instance.starts.iter().map(|&s| s as usize).collect();
-    let scenario = Scenario {
-        name: sc.instance.name.clone(),
-        topology: sc.topology.clone(),
-        complete: false,
-        periods: sc.instance.periods.clone(),
-        segment_length: sc.segment_length,
-        speed: sc.segment_length / sc.instance.step_seconds,
-        starts,
-        shared_start: sc.shared_start,
-        steps: sc.instance.horizon,
-        cost: sc.instance.cost,
-        solver: SolverTable::default(),
-    };
-    Problem {
-        scenario,
-        graph: sc.graph.clone(),
-        instance: sc.instance.clone(),
-    }
-}
-
 proptest! {
     #![proptest_config(config(256))]
 
@@ -151,7 +129,7 @@ proptest! {
         sc in scenario(),
         seed in 1u64..1000,
     ) {
-        let problem = problem_of(&sc);
+        let problem = sc.problem(false);
         for name in ["greedy-overdue", "conscientious", "random"] {
             let planner = omaco_solver::planners::with_rollouts(name, 20).expect("planner");
             let out = planner.plan(&problem, seed, &mut Silent).expect("plan");
@@ -176,7 +154,7 @@ fn planners_meet_the_periods_often_enough_to_test_the_bound() {
     let (mut met, mut tight, mut walks_tight) = (0, 0, 0);
     for seed in 0..60u64 {
         let sc = RandomScenario::from_seed(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let problem = problem_of(&sc);
+        let problem = sc.problem(false);
         let inst = &problem.instance;
         let m = inst.uav_count();
         let planner = omaco_solver::planners::with_rollouts("greedy-overdue", 20).unwrap();

@@ -7,10 +7,10 @@
 //! negative, zero or infinite.
 
 use omaco_graph::Arc;
-use omaco_model::{HorizonMode, Problem, Scenario, SolverTable};
+use omaco_model::{Problem, Scenario};
 use omaco_solver::rng;
 use omaco_solver::rules::{Builder, Decision, Linear, Policy};
-use omaco_tests::{RandomScenario, SplitMix64, config, scenario};
+use omaco_tests::{SplitMix64, config, scenario};
 use proptest::prelude::*;
 
 /// Scores `w (f + r)` (greedy) or `w` per arc, from tables; `fused` says whether the
@@ -67,31 +67,6 @@ fn tables(arcs: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
         })
         .collect();
     (w, r)
-}
-
-fn problem_of(sc: &RandomScenario, looped: bool) -> Problem {
-    let mut instance = sc.instance.clone();
-    if looped {
-        instance.cost.mode = HorizonMode::Loop;
-    }
-    let scenario = Scenario {
-        name: instance.name.clone(),
-        topology: sc.topology.clone(),
-        complete: false,
-        periods: instance.periods.clone(),
-        segment_length: sc.segment_length,
-        speed: sc.segment_length / instance.step_seconds,
-        starts: instance.starts.iter().map(|&s| s as usize).collect(),
-        shared_start: sc.shared_start,
-        steps: instance.horizon,
-        cost: instance.cost,
-        solver: SolverTable::default(),
-    };
-    Problem {
-        scenario,
-        graph: sc.graph.clone(),
-        instance,
-    }
 }
 
 /// Builds with the fused and the unfused policy from the same stream; panics on the
@@ -154,7 +129,7 @@ proptest! {
         greedy in any::<bool>(),
         looped in any::<bool>(),
     ) {
-        same_both_ways(&problem_of(&sc, looped), seed, exclusion, greedy);
+        same_both_ways(&sc.problem(looped), seed, exclusion, greedy);
     }
 }
 
