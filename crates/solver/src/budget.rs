@@ -302,8 +302,9 @@ pub fn estimate(work: &Work) -> Estimate {
     // The best plan, the returned plan, and the plan file's text (pretty JSON, about 16
     // bytes an entry) with its parsed value while it is written.
     let plan = 4.0 * steps * 2.0 + 16.0 * steps + 8.0 * steps;
-    // The problem itself: positions, adjacency, arcs.
-    let problem = 40.0 * w.nodes + 48.0 * w.arcs + 32.0 * w.edges;
+    // The problem itself: positions, adjacency, arcs; twice, as a colony plans a large
+    // site on a renumbered copy (`crate::locality`).
+    let problem = 2.0 * (40.0 * w.nodes + 48.0 * w.arcs + 32.0 * w.edges);
     let dense = BYTES_PER_DENSE_SQUARE * w.dense * w.dense;
     let bytes = w.slots * builder + pheromone + plan + problem + dense;
     Estimate {

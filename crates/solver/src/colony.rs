@@ -10,6 +10,7 @@ use omaco_model::{Costs, Pheromone, Plan, Problem, SolverTable};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
+use crate::locality::{LOCALITY_FROM, Renumbered};
 use crate::rules::{BuildStats, Builder, Decision, Linear, Moves, Policy};
 use crate::{Error, History, Observer, Outcome, Planner, rng};
 
@@ -331,18 +332,31 @@ impl Colony {
     pub fn new(config: ColonyConfig) -> Self {
         Colony { config }
     }
-}
 
-impl Planner for Colony {
-    fn name(&self) -> &str {
-        &self.config.name
+    /// [`Planner::plan`] with the task nodes numbered `new_of` inside the run (`None`: as
+    /// given; see [`crate::locality`]). The plan is the same whatever the numbering, in
+    /// the problem's own; only where the run's tables lie in memory differs. `plan` takes
+    /// the locality order on sites of [`LOCALITY_FROM`] task nodes or more.
+    pub fn plan_numbered(
+        &self,
+        problem: &Problem,
+        new_of: Option<&[u32]>,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        // Errors name nodes in the problem's numbering.
+        crate::check_problem(problem)?;
+        match new_of.and_then(|order| Renumbered::new(problem, order)) {
+            Some(copy) => {
+                let mut out = self.run(&copy.problem, seed, observer)?;
+                out.plan = copy.restore(out.plan);
+                Ok(out)
+            }
+            None => self.run(problem, seed, observer),
+        }
     }
 
-    fn params(&self) -> Map<String, Value> {
-        self.config.params_json()
-    }
-
-    fn plan(
+    fn run(
         &self,
         problem: &Problem,
         seed: u64,
@@ -381,6 +395,27 @@ impl Planner for Colony {
             .into_inner()
             .unwrap_or_else(PoisonError::into_inner)
             .finish())
+    }
+}
+
+impl Planner for Colony {
+    fn name(&self) -> &str {
+        &self.config.name
+    }
+
+    fn params(&self) -> Map<String, Value> {
+        self.config.params_json()
+    }
+
+    fn plan(
+        &self,
+        problem: &Problem,
+        seed: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Error> {
+        let order =
+            (problem.graph.task_count() >= LOCALITY_FROM).then(|| problem.graph.locality_order());
+        self.plan_numbered(problem, order.as_deref(), seed, observer)
     }
 }
 

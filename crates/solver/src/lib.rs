@@ -18,6 +18,7 @@ pub mod budget;
 pub mod colony;
 mod crew;
 mod home;
+pub mod locality;
 pub mod planners;
 pub mod replan;
 pub mod resite;
