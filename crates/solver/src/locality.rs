@@ -15,9 +15,14 @@
 
 use omaco_model::{Instance, Plan, Problem};
 
-/// Sites with at least this many task nodes are planned in locality order: below, the
-/// per-node tables fit the first-level cache whatever the numbering.
-pub const LOCALITY_FROM: usize = 256;
+/// Sites with at least this many task nodes are planned in locality order
+/// (`examples/locality`: one thread, Z 4, N_c 3, the fastest of 30 or 90 runs, on the
+/// 2-core bench machine, whose noise is a few per cent): at 1,000 nodes -7 % to +1 % over
+/// two measurements, at 3,000 -0.2 % to +1.4 %, at 10,000 -8 % to -9 %. The copy costs
+/// 0.5, 2.6 and 6 ms, against runs of a second and more at these sizes; on smaller sites
+/// the per-node tables fit the caches whatever the numbering, and a short run would pay
+/// the copy for nothing.
+pub const LOCALITY_FROM: usize = 1000;
 
 /// A problem renumbered for locality, and the way back.
 #[derive(Debug, Clone)]
