@@ -6,8 +6,7 @@
 //! pheromone matrix or one per UAV; and the planner must take the curve's order on a site
 //! large enough, with the plan the checker accepts.
 
-use omaco_graph::{EdgeInput, Node, Topology};
-use omaco_model::{Constraint, CostSettings, Problem, Scenario, SolverTable, check};
+use omaco_model::{Constraint, Problem, check};
 use omaco_repro::generate::{Kind, Spec, generate};
 use omaco_solver::locality::{LOCALITY_FROM, Renumbered};
 use omaco_solver::{Colony, ColonyConfig, Layout, Planner, Silent};
@@ -67,54 +66,11 @@ proptest! {
     }
 }
 
-/// A site of `w` × `h` task nodes numbered row by row (neighbours across rows `w` apart),
-/// edges to the right and down, every period 2,000 s, `uavs` UAVs from the first row.
-fn grid(w: usize, h: usize, uavs: usize, steps: usize) -> Problem {
-    let nodes = (0..w * h)
-        .map(|i| Node {
-            id: format!("n{i}"),
-            x: (i % w) as f64 * 80.0,
-            y: (i / w) as f64 * 120.0,
-        })
-        .collect();
-    let mut edges = Vec::new();
-    for i in 0..w * h {
-        if i % w + 1 < w {
-            edges.push(EdgeInput {
-                a: i,
-                b: i + 1,
-                length: None,
-            });
-        }
-        if i + w < w * h {
-            edges.push(EdgeInput {
-                a: i,
-                b: i + w,
-                length: None,
-            });
-        }
-    }
-    Scenario {
-        name: format!("grid-{w}x{h}"),
-        topology: Topology::new(nodes, &edges).expect("a grid"),
-        complete: false,
-        periods: vec![2000.0; w * h],
-        segment_length: 40.0,
-        speed: 8.0,
-        starts: (0..uavs).map(|m| m * (w / uavs)).collect(),
-        shared_start: false,
-        steps,
-        cost: CostSettings::default(),
-        solver: SolverTable::default(),
-    }
-    .problem()
-    .expect("a valid grid")
-}
-
 #[test]
 fn a_large_site_is_planned_in_the_curves_order_to_the_same_plan() {
-    let problem = grid(72, LOCALITY_FROM.div_ceil(72), 8, 400);
-    assert!(problem.instance.task_count >= LOCALITY_FROM);
+    // A generated site numbers its nodes at random: neighbours lie far apart in number.
+    let site = generate(&Spec::new(Kind::Geometric, LOCALITY_FROM + 8, 8, 400, 5));
+    let problem = site.expect("a site").problem().expect("a valid site");
     let order = problem.graph.locality_order();
     assert!(Renumbered::new(&problem, &order).is_some());
     for aco in [false, true] {
