@@ -344,7 +344,8 @@ impl Colony {
         seed: u64,
         observer: &mut dyn Observer,
     ) -> Result<Outcome, Error> {
-        // Errors name nodes in the problem's numbering.
+        // Checked once, on the problem itself: errors name its nodes in its numbering.
+        self.config.params.validate()?;
         crate::check_problem(problem)?;
         match new_of.and_then(|order| Renumbered::new(problem, order)) {
             Some(copy) => {
@@ -362,7 +363,7 @@ impl Colony {
         seed: u64,
         observer: &mut dyn Observer,
     ) -> Result<Outcome, Error> {
-        let mut run = ColonyRun::new(self, problem, seed)?;
+        let mut run = ColonyRun::checked(self, problem, seed);
         let total = self.config.params.iterations;
         let ants = run.slots.len();
         let threads = rayon::current_num_threads().min(ants);
@@ -456,10 +457,15 @@ impl std::fmt::Debug for ColonyRun<'_> {
 
 impl<'p> ColonyRun<'p> {
     pub fn new(colony: &Colony, problem: &'p Problem, seed: u64) -> Result<Self, Error> {
+        colony.config.params.validate()?;
+        crate::check_problem(problem)?;
+        Ok(Self::checked(colony, problem, seed))
+    }
+
+    /// [`ColonyRun::new`] of a colony and a problem already checked.
+    fn checked(colony: &Colony, problem: &'p Problem, seed: u64) -> Self {
         let cfg = colony.config.clone();
         let p = cfg.params;
-        p.validate()?;
-        crate::check_problem(problem)?;
         let graph = &problem.graph;
         let inst = &problem.instance;
         let arcs = graph.arc_count();
@@ -513,7 +519,7 @@ impl<'p> ColonyRun<'p> {
                 })
             })
             .collect();
-        Ok(ColonyRun {
+        ColonyRun {
             problem,
             seed,
             iteration: 0,
@@ -535,7 +541,7 @@ impl<'p> ColonyRun<'p> {
             history: History::default(),
             config: cfg,
         }
-        .with_weights())
+        .with_weights()
     }
 
     fn with_weights(mut self) -> Self {

@@ -59,7 +59,8 @@ impl Renumbered {
             task_count: n,
             labels: old_of
                 .iter()
-                .map(|&o| inst.labels[o as usize].clone())
+                // (Labels only name nodes in messages, which come from the problem.)
+                .map(|&o| inst.labels.get(o as usize).cloned().unwrap_or_default())
                 .collect(),
             periods: by_new(&inst.periods),
             positions: graph.positions().to_vec(),
