@@ -416,8 +416,6 @@ pub struct Builder {
     corridors: Corridors,
     /// Per arc (flat index): what the first pass of a decision reads ([`Hop`]).
     hops: Vec<Hop>,
-    /// Reservations of the return to a corridor's mouth: UAV m, inside a corridor, will be
-    /// back at `res_node[m]` at step `res_step[m]`; listed per node like arrivals.
     /// Per candidate of the current decision: score, flags (taboo 1, locked 2, trap 4,
     /// conflict 8) and conflict count; full `Candidate`s only when the fast path fails.
     scores: Vec<f64>,
@@ -851,13 +849,7 @@ impl Builder {
             &mut self.free_score[..len],
             None,
         );
-        let (count, listed_any) = match lin {
-            Linear::PairWr(p) => {
-                pass.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
-            }
-            Linear::PairW(p) => pass.scored(out, p.iter(), |&[w, _], _| w),
-            Linear::W(w) => pass.scored(out, w.iter(), |w, _| *w),
-        };
+        let (count, listed_any) = pass.linear(out, lin, now, c);
         if listed_any || count == 0 {
             return false;
         }
@@ -936,14 +928,7 @@ impl Builder {
                 &mut self.free_score[..len],
                 flagging.then(|| (&mut self.flags[..len], &mut self.scores[..len])),
             );
-            match lin {
-                // The expression of the policy's `score`, term for term: the same bits.
-                Linear::PairWr(p) => {
-                    pass.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
-                }
-                Linear::PairW(p) => pass.scored(out, p.iter(), |&[w, _], _| w),
-                Linear::W(w) => pass.scored(out, w.iter(), |w, _| *w),
-            }
+            pass.linear(out, lin, now, c)
         } else {
             pass.packed(&mut self.flags[..len], &mut self.free_local[..len])
         };
@@ -1383,6 +1368,20 @@ impl Pass<'_> {
             count += (fl == 0) as usize;
         }
         (count, listed & UNCHECKED != 0)
+    }
+
+    /// [`Pass::scored`] with the scores of a policy's per-arc tables ([`Linear`]) at step
+    /// `now` (c the step seconds), in one place for every caller: the same bits.
+    #[inline(always)]
+    fn linear(&self, out: PassOut<'_>, lin: Linear<'_>, now: f64, c: f64) -> (usize, bool) {
+        match lin {
+            // The expression of the policy's `score`, term for term: the same bits.
+            Linear::PairWr(p) => {
+                self.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
+            }
+            Linear::PairW(p) => self.scored(out, p.iter(), |&[w, _], _| w),
+            Linear::W(w) => self.scored(out, w.iter(), |w, _| *w),
+        }
     }
 
     /// Scores every candidate and packs the free ones into `free_local` and `free_score`
