@@ -234,7 +234,6 @@ impl RandomScenario {
         }
     }
 
-    /// The instance under another reading of J1.
     /// The scenario as a planner takes it, its horizon once or (`looped`) as a loop.
     pub fn problem(&self, looped: bool) -> Problem {
         let mut instance = self.instance.clone();
@@ -261,6 +260,7 @@ impl RandomScenario {
         }
     }
 
+    /// The instance under another reading of J1.
     pub fn instance_with(&self, reading: Reading) -> Instance {
         with_reading(&self.instance, reading)
     }

@@ -110,12 +110,10 @@ impl Evaluation {
     }
 }
 
-/// What a visit reads and writes of one task node, in one place: one record (one bounds
-/// check), two to a cache line; what only a node's first visit or `finish` reads is
-/// apart ([`Cold`]), so that a large site's records take half the cache.
-/// What every visit of a node reads and writes: 16 bytes, four to a cache line (on a
-/// large site the record of the node a UAV arrives at is a miss, and half the size is
-/// twice the nodes in cache).
+/// What every visit of a node reads and writes, in one record (one bounds check) of 16
+/// bytes, four to a cache line: on a large site the record of the node a UAV arrives at
+/// is a miss, so what only a node's first visit, a span or `finish` reads is apart
+/// ([`Cold`]).
 #[derive(Debug, Clone, Default)]
 #[repr(align(16))]
 struct Node {

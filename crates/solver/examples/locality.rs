@@ -1,6 +1,7 @@
 //! What planning in locality order (`omaco_solver::locality`) gains on a scenario file:
 //! an OMACO run (Z 4, N_c 3, one thread) in the site's own numbering and in the curve's,
-//! alternated, the fastest of 30 each, and the copy alone. `LOCALITY_FROM` comes from it.
+//! alternated three times, the fastest of the 90 runs each, and the copy alone (the fastest
+//! of 30). `LOCALITY_FROM` comes from it.
 //! `cargo run --release -p omaco-solver --example locality SCENARIO.toml`.
 
 use std::time::Instant;
