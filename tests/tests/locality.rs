@@ -62,34 +62,41 @@ proptest! {
     ) {
         let problem = sc.problem(looped);
         let new_of = shuffled(problem.instance.task_count, seed);
+        // The copy is made (no state, no spans): the comparison is not of a plan with itself.
+        prop_assert!(Renumbered::new(&problem, &new_of).is_some());
         same_in_any_numbering(&problem, &new_of, &colony(aco, per_uav), seed);
     }
 }
 
 #[test]
 fn a_large_site_is_planned_in_the_curves_order_to_the_same_plan() {
-    // A generated site numbers its nodes at random: neighbours lie far apart in number.
-    let site = generate(&Spec::new(Kind::Geometric, LOCALITY_FROM + 8, 8, 400, 5));
-    let problem = site.expect("a site").problem().expect("a valid site");
-    let order = problem.graph.locality_order();
-    assert!(Renumbered::new(&problem, &order).is_some());
-    for aco in [false, true] {
-        let planner = colony(aco, false);
-        // `plan` takes the curve's order on a site this large: the same as the site's own
-        // numbering.
-        let auto = planner.plan(&problem, 3, &mut Silent).expect("plans");
-        let own = planner
-            .plan_numbered(&problem, None, 3, &mut Silent)
-            .expect("plans");
-        assert_eq!(auto, own, "aco {aco}");
-        // A short run need not reach every node of a large site, but whatever it flies
-        // keeps (2), (4), (5) and (6), and no two UAVs swap on an edge.
-        let report = check(&problem.instance, &auto.plan);
-        let broken: Vec<_> = (report.violations.iter())
-            .filter(|v| v.constraint != Constraint::Coverage)
-            .collect();
-        assert!(broken.is_empty(), "aco {aco}: {broken:?}");
-        assert!(report.swaps.is_empty(), "aco {aco}: {:?}", report.swaps);
+    // Generated sites number their nodes at random, so neighbours lie far apart in number:
+    // a road-like one, and a tree of corridors (dead ends, the look-ahead, reservations).
+    for kind in [Kind::Geometric, Kind::Tree] {
+        let site = generate(&Spec::new(kind, LOCALITY_FROM + 8, 8, 400, 5));
+        let problem = site.expect("a site").problem().expect("a valid site");
+        let order = problem.graph.locality_order();
+        assert!(Renumbered::new(&problem, &order).is_some());
+        for aco in [false, true] {
+            let what = format!("{kind:?}, aco {aco}");
+            let planner = colony(aco, false);
+            // `plan` takes the curve's order on a site this large: the same as the site's
+            // own numbering.
+            let auto = planner.plan(&problem, 3, &mut Silent).expect("plans");
+            let own = planner
+                .plan_numbered(&problem, None, 3, &mut Silent)
+                .expect("plans");
+            assert_eq!(auto, own, "{what}");
+            // A short run need not reach every node of a large site, but whatever it flies
+            // keeps (2), (4), (5) and (6), no two UAVs swap on an edge, and the nodes it
+            // leaves unvisited are the ones its history says.
+            let report = check(&problem.instance, &auto.plan);
+            let (unvisited, broken): (Vec<_>, Vec<_>) =
+                (report.violations.iter()).partition(|v| v.constraint == Constraint::Coverage);
+            assert!(broken.is_empty(), "{what}: {broken:?}");
+            assert!(report.swaps.is_empty(), "{what}: {:?}", report.swaps);
+            assert_eq!(unvisited.len(), auto.history.uncovered_in_plan, "{what}");
+        }
     }
 }
 
