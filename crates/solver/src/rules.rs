@@ -844,31 +844,24 @@ impl Builder {
         let pass = pass!(self, base, len, prev, 2 | PENDING, edges_clear);
         let c = problem.instance.step_seconds;
         let now = k0 as f64;
-        let out = (
-            &mut self.free_local[..len],
-            &mut self.free_score[..len],
-            None,
-        );
-        let (count, listed_any) = pass.linear(out, lin, now, c);
-        if listed_any || count == 0 {
+        let masked = &mut self.scores[..len];
+        let (total, last_free, listed_any) = pass.linear_masked(masked, lin, now, c);
+        // No free candidate leaves the total 0: not the usual case either.
+        if listed_any || !(total > 0.0 && total <= f64::MAX) {
             return false;
         }
-        let free = &self.free_score[..count];
-        let mut total = 0.0;
-        for &s in free {
-            total += s;
-        }
-        if !(total > 0.0 && total <= f64::MAX) {
-            return false;
-        }
-        // `decide`'s roulette, draw for draw.
+        // `decide`'s roulette, draw for draw, over every candidate with 0 for those not
+        // free: r - 0 is r, so r takes the same values at the free ones, and the count of
+        // steps that leave it >= 0 is the index of the first free one that takes it below
+        // (the last free one when rounding leaves r >= 0 to the end). One trip count, the
+        // pass's: a loop over the free ones ends at a count the predictor cannot know.
         let mut r = rng.random::<f64>() * total;
         let mut j = 0;
-        for &sc in free {
+        for &sc in masked.iter() {
             r -= sc;
             j += (r >= 0.0) as usize;
         }
-        let pick = self.free_local[j.min(count - 1)] as usize;
+        let pick = if j < len { j } else { last_free };
         let previous = (f.prev != NONE).then_some(f.prev);
         self.commit(problem, policy, m, k0, (i, previous), (pick, false));
         true
@@ -1382,6 +1375,68 @@ impl Pass<'_> {
             Linear::PairW(p) => self.scored(out, p.iter(), |&[w, _], _| w),
             Linear::W(w) => self.scored(out, w.iter(), |w, _| *w),
         }
+    }
+
+    /// [`Pass::masked`] with the scores of a policy's per-arc tables, as [`Pass::linear`].
+    #[inline(always)]
+    fn linear_masked(
+        &self,
+        masked: &mut [f64],
+        lin: Linear<'_>,
+        now: f64,
+        c: f64,
+    ) -> (f64, usize, bool) {
+        match lin {
+            Linear::PairWr(p) => {
+                self.masked(masked, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
+            }
+            Linear::PairW(p) => self.masked(masked, p.iter(), |&[w, _], _| w),
+            Linear::W(w) => self.masked(masked, w.iter(), |w, _| *w),
+        }
+    }
+
+    /// The usual decision's pass, under the lock and without flags: every candidate's
+    /// score into `masked` if it is free (negative counted as 0), else 0, in arc order;
+    /// returns the total of the free scores (summed in arc order: adding 0 leaves the sum
+    /// as a sum of the free ones alone would be, bit for bit), the last free candidate
+    /// (0: none), and whether any candidate is UNCHECKED, as [`Pass::scored`] finds them.
+    #[inline(always)]
+    fn masked<T, F: Fn(T, f64) -> f64>(
+        &self,
+        masked: &mut [f64],
+        terms: impl Iterator<Item = T>,
+        score: F,
+    ) -> (f64, usize, bool) {
+        debug_assert!(self.lock_bits != 0);
+        let (mut total, mut last_free, mut listed) = (0.0, 0, false);
+        if self.edges_clear {
+            for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
+                let cell = &self.nodes[a.to as usize];
+                let meets = (cell.head & cell.res != NONE) | (a.slot != a.edge);
+                listed |= meets & (cell.head == NONE);
+                let free = !meets & (a.to != self.prev);
+                // Times 1 or 0, not a select: LLVM makes a select (or a mask) a branch, a
+                // coin toss here. Exact for a free one; 0 (or NaN from an infinite score,
+                // which the caller's check of the total sends to `decide`) for the others.
+                let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
+                *out = sc;
+                total += sc;
+                last_free = if free { l } else { last_free };
+            }
+            return (total, last_free, listed);
+        }
+        for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
+            let cell = &self.nodes[a.to as usize];
+            let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
+            listed |= meets & (cell.head == NONE);
+            let free = !meets & (a.to != self.prev);
+            // Times 1 or 0, as above.
+            let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
+            *out = sc;
+            total += sc;
+            last_free = if free { l } else { last_free };
+        }
+        (total, last_free, listed)
     }
 
     /// Scores every candidate and packs the free ones into `free_local` and `free_score`
