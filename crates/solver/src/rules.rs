@@ -334,15 +334,15 @@ impl NodeCell {
     };
 }
 
-/// What a decision reads of an arc, in one record: its task node, and the slot of
-/// `edge_head` its first pass ([`Pass`]) tests: its edge's, or for an arc whose check is
-/// never skipped (it enters a corridor or reserves a return) the sentinel past the edges,
-/// which never reads NONE; then what `commit` reads of the one taken, its edge and steps
-/// (in cache after the pass: on a large site the arc itself would be a miss).
+/// What a decision reads of an arc, in one record: its task node, and `open`, which its
+/// first pass ([`Pass`]) ANDs into the heads it tests: NONE (all ones), or 0 for an arc
+/// whose check is never skipped (it enters a corridor or reserves a return), which makes
+/// the AND never NONE; then what `commit` reads of the one taken, its edge and steps (in
+/// cache after the pass: on a large site the arc itself would be a miss).
 #[derive(Debug, Clone, Copy)]
 struct Hop {
     to: u32,
-    slot: u32,
+    open: u32,
     edge: u32,
     segments: u32,
 }
@@ -406,8 +406,8 @@ pub struct Builder {
     arrive: Vec<u32>,
     /// The UAVs arriving at the current event, in index order.
     due: Vec<u32>,
-    /// Intrusive lists: UAVs flying each edge, and UAVs flying to each task node;
-    /// `edge_head` has one more slot, the sentinel of [`Hop`] (never NONE).
+    /// Intrusive lists: UAVs flying each edge (the lists of UAVs flying to each task node
+    /// and of reservations have their heads in `nodes`).
     edge_head: Vec<u32>,
     /// Per task node: its last visit and the heads of its two lists ([`NodeCell`]).
     nodes: Vec<NodeCell>,
@@ -481,13 +481,12 @@ impl Builder {
             .max()
             .unwrap_or(1);
         let corridors = Corridors::new(&problem.graph);
-        let sentinel = problem.graph.edges().len() as u32;
         let hops = (0..n as u32)
             .flat_map(|i| problem.graph.arcs(i))
             .zip(&corridors.special)
             .map(|(a, &special)| Hop {
                 to: a.to,
-                slot: if special { sentinel } else { a.edge },
+                open: if special { 0 } else { NONE },
                 edge: a.edge,
                 segments: a.segments,
             })
@@ -502,7 +501,7 @@ impl Builder {
             fleet: vec![Flight::default(); m],
             arrive: vec![0; m],
             due: vec![0; m],
-            edge_head: vec![NONE; problem.graph.edges().len() + 1],
+            edge_head: vec![NONE; problem.graph.edges().len()],
             nodes: vec![NodeCell::EMPTY; n],
             hops,
             corridors,
@@ -728,9 +727,6 @@ impl Builder {
         let k = self.horizon;
         self.evaluator.reset_for(inst);
         self.edge_head.fill(NONE);
-        if let Some(sentinel) = self.edge_head.last_mut() {
-            *sentinel = 0;
-        }
         self.nodes.fill(NodeCell::EMPTY);
         self.moves.clear();
         self.seen.fill(0);
@@ -1238,8 +1234,8 @@ impl Builder {
             unlink(&mut nodes[h.to as usize].res, fleet, m, |f| &mut f.res_next);
         }
         let f = &mut fleet[m];
-        // Only an arc that enters a corridor (its slot the sentinel) reserves a return.
-        let trip = if h.slot != h.edge {
+        // Only an arc that enters a corridor (`open` 0) reserves a return.
+        let trip = if h.open == 0 {
             corridors.round_trip[base + pick]
         } else {
             0
@@ -1340,7 +1336,7 @@ impl Pass<'_> {
         let cell = &self.nodes[a.to as usize];
         let on = cell.head;
         let locked = (on != NONE) as u8 * self.lock_bits;
-        let busy = on & cell.res & self.edge_head[a.slot as usize] != NONE;
+        let busy = on & cell.res & a.open & self.edge_head[a.edge as usize] != NONE;
         let listed = busy & (locked == 0);
         let fl = (self.prev == a.to) as u8 | locked | ((listed as u8) * UNCHECKED);
         (fl, cell.last)
@@ -1412,7 +1408,7 @@ impl Pass<'_> {
         if self.edges_clear {
             for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
                 let cell = &self.nodes[a.to as usize];
-                let meets = (cell.head & cell.res != NONE) | (a.slot != a.edge);
+                let meets = cell.head & cell.res & a.open != NONE;
                 listed |= meets & (cell.head == NONE);
                 let free = !meets & (a.to != self.prev);
                 // Times 1 or 0, not a select: LLVM makes a select (or a mask) a branch, a
@@ -1427,7 +1423,7 @@ impl Pass<'_> {
         }
         for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
             let cell = &self.nodes[a.to as usize];
-            let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
+            let meets = cell.head & cell.res & a.open & self.edge_head[a.edge as usize] != NONE;
             listed |= meets & (cell.head == NONE);
             let free = !meets & (a.to != self.prev);
             // Times 1 or 0, as above.
@@ -1479,11 +1475,11 @@ impl Pass<'_> {
         if self.edges_clear {
             // Nobody flies to this node, so whoever flies one of its edges flies to the
             // other end and is in that node's list: the edge need not be read (on a large
-            // site, a miss per candidate). An arc whose check is never skipped has the
-            // sentinel slot.
+            // site, a miss per candidate). An arc whose check is never skipped has `open`
+            // 0.
             for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
                 let cell = &self.nodes[a.to as usize];
-                let meets = (cell.head & cell.res != NONE) | (a.slot != a.edge);
+                let meets = cell.head & cell.res & a.open != NONE;
                 listed |= meets & (cell.head == NONE);
                 free_local[count] = l as u32;
                 free_score[count] = score(t, cell.last).max(0.0);
@@ -1493,7 +1489,7 @@ impl Pass<'_> {
         }
         for ((l, a), t) in self.hops.iter().enumerate().zip(terms) {
             let cell = &self.nodes[a.to as usize];
-            let meets = cell.head & cell.res & self.edge_head[a.slot as usize] != NONE;
+            let meets = cell.head & cell.res & a.open & self.edge_head[a.edge as usize] != NONE;
             listed |= meets & (cell.head == NONE);
             free_local[count] = l as u32;
             free_score[count] = score(t, cell.last).max(0.0);
