@@ -28,6 +28,7 @@
 
 use omaco_graph::{Arc, DiscreteEdge};
 use omaco_model::{Costs, Evaluator, Problem};
+use prefetch_index::prefetch_index;
 use rand::Rng as _;
 
 use crate::Rng;
@@ -194,6 +195,22 @@ impl Linear<'_> {
             Linear::PairW(p) | Linear::PairWr(p) => p.len(),
         }
     }
+
+    /// Hints the cache lines of the table (its first and last entry: a node's row spans
+    /// one or two lines).
+    #[inline(always)]
+    fn prefetch(&self) {
+        match self {
+            Linear::W(w) => {
+                prefetch_index(w, 0);
+                prefetch_index(w, w.len().saturating_sub(1));
+            }
+            Linear::PairW(p) | Linear::PairWr(p) => {
+                prefetch_index(p, 0);
+                prefetch_index(p, p.len().saturating_sub(1));
+            }
+        }
+    }
 }
 
 /// Counts of one construction.
@@ -243,6 +260,13 @@ pub struct Logged {
 /// Most reconstructions one build makes to repair forced moves (`model.md`: repair before
 /// a forced move). Each costs about one construction.
 const MAX_REPAIRS: usize = 64;
+
+/// Sites of this many arcs or more have their decisions' first rows hinted to the cache
+/// ([`Builder::prefetch_rows`]): 16,384 arcs are 512 KiB of hops and of the colony's
+/// pairs (16 bytes an arc each), the second-level cache of the smaller machines of its
+/// kind. Measured (`examples/constructions`, interleaved): 10,000 nodes (37,000 arcs)
+/// about 6% faster a decision, 1,000 nodes (3,700 arcs) 1 to 2% slower.
+pub const PREFETCH_FROM_ARCS: usize = 16_384;
 
 /// How a decision is taken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -462,6 +486,9 @@ pub struct Builder {
     reach: usize,
     /// A loop plan's way home (`crate::home`); `None` for the paper's once.
     home: Option<Box<Home>>,
+    /// Whether each arrival hints the rows its decision reads first
+    /// ([`Builder::prefetch_rows`]): only on a site of [`PREFETCH_FROM_ARCS`] arcs or more.
+    prefetch: bool,
 }
 
 impl Builder {
@@ -531,6 +558,7 @@ impl Builder {
             repair_window: 2 * max_segments.max(1),
             reach: k + problem.instance.is_loop() as usize,
             home: Home::new(problem),
+            prefetch: problem.graph.arc_count() >= PREFETCH_FROM_ARCS,
         }
     }
 
@@ -791,6 +819,9 @@ impl Builder {
                     });
                     self.fleet[m].edge = NONE;
                 }
+                if self.prefetch {
+                    self.prefetch_rows(problem, policy, m);
+                }
             }
             if k0 as usize + 1 >= self.reach {
                 break;
@@ -806,6 +837,26 @@ impl Builder {
             .filter(|&i| self.evaluator.visits(i) == 0)
             .count();
         self.evaluator.finish(inst)
+    }
+
+    /// Hints the rows that the decision of UAV `m` at its node reads first, its hops and
+    /// the policy's per-arc table, at its arrival: the step's other arrivals and the
+    /// decisions before its own then run while they come. On a large site each is a miss
+    /// of the first two levels (`docs/performance.md`, round ten); on a small one they are
+    /// in cache and the hints cost more than they save.
+    #[inline(always)]
+    fn prefetch_rows<P: Policy + ?Sized>(&self, problem: &Problem, policy: &P, m: usize) {
+        let graph = &problem.graph;
+        let i = self.fleet[m].target;
+        let base = graph.arc_offset(i);
+        let len = graph.arcs(i).len();
+        if len > 0 {
+            prefetch_index(&self.hops, base);
+            prefetch_index(&self.hops, base + len - 1);
+            if let Some(lin) = policy.linear(m, base, len) {
+                lin.prefetch();
+            }
+        }
     }
 
     /// The usual decision, apart from [`Builder::decide`] so that its few live values stay
