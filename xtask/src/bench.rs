@@ -34,6 +34,29 @@ fn time_ms(runs: usize, mut f: impl FnMut(usize)) -> Vec<f64> {
     v
 }
 
+/// Milliseconds of `runs` calls each of `a` and `b`, interleaved (a b a b ...), each
+/// sorted: the two see the same state of a machine whose speed drifts (on the 2-core CI
+/// kind it swung by half within minutes), which two series run one after the other do
+/// not, and a ratio of their medians needs.
+fn time_ms_pair(
+    runs: usize,
+    mut a: impl FnMut(usize),
+    mut b: impl FnMut(usize),
+) -> (Vec<f64>, Vec<f64>) {
+    let (mut ta, mut tb) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
+    for i in 0..runs {
+        let t = Instant::now();
+        a(i);
+        ta.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        b(i);
+        tb.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    ta.sort_by(f64::total_cmp);
+    tb.sort_by(f64::total_cmp);
+    (ta, tb)
+}
+
 fn median(v: &[f64]) -> f64 {
     let n = v.len();
     if n % 2 == 1 {
@@ -77,6 +100,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         }
     }
     let reps = if quick { 3 } else { 11 };
+    // The Table 1 runs, in process and in the binary, and the whole process: short, so
+    // more of them (a median of 31 moves less with a passing disturbance than one of 11).
+    let table1_reps = if quick { 3 } else { 31 };
     let scenario = Scenario::builtin("paper-complete-10").context("built-in scenario")?;
     let problem = scenario.problem()?;
     let table1 = ColonyParams::from_table(&scenario.solver);
@@ -92,9 +118,22 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         problem.instance.uav_count()
     );
     let one = pool(1);
-    let t1 = time_ms(reps, |i| {
-        one.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
-    });
+    let two = pool(2);
+    // A run on each pool first, untimed: a new pool's threads take a while to start (the
+    // first two-thread runs of a process were seen at one-thread speed), and the first
+    // run pays the page faults of its buffers.
+    one.install(|| planner.plan(&problem, 1, &mut Silent).unwrap());
+    two.install(|| planner.plan(&problem, 1, &mut Silent).unwrap());
+    // One and two threads interleaved, seed by seed (a run is about 20 ms: many are cheap).
+    let (t1, t2) = time_ms_pair(
+        table1_reps,
+        |i| {
+            one.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
+        },
+        |i| {
+            two.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
+        },
+    );
     let m1 = median(&t1);
     rows.push(Row {
         figure: "full Table 1 OMACO run, 1 thread".into(),
@@ -102,10 +141,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         measured: format!("{m1:.1} ms"),
         spread: format!("{:.1}–{:.1} ms", t1[0], t1[t1.len() - 1]),
         pass: Some(m1 < 20.0),
-    });
-    let two = pool(2);
-    let t2 = time_ms(reps, |i| {
-        two.install(|| planner.plan(&problem, i as u64 + 1, &mut Silent).unwrap());
     });
     let m2 = median(&t2);
     rows.push(Row {
@@ -131,7 +166,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     });
 
     eprintln!("bench: the whole process, omaco solve");
-    whole_process(root, reps, &mut rows)?;
+    whole_process(root, table1_reps, &mut rows)?;
 
     let cases: &[ScaleCase] = if quick {
         &[
@@ -433,36 +468,38 @@ fn whole_process(root: &Path, reps: usize, rows: &mut Vec<Row>) -> Result<()> {
     // The Table 1 run inside the product binary: its `--timings` search phase, seeds 1 to
     // `reps` as above, on one and two threads. The same code reads differently in another
     // binary (code placement), and this is the binary users run.
-    let search = |threads: &str| -> Result<Vec<f64>> {
-        let mut v = Vec::new();
-        for seed in 1..=reps {
-            let o = std::process::Command::new(&omaco)
-                .args([
-                    "solve",
-                    "paper-complete-10",
-                    "--threads",
-                    threads,
-                    "--quiet",
-                ])
-                .args(["--seed", &seed.to_string(), "--timings", "--out"])
-                .arg(&out)
-                .output()?;
-            if !o.status.success() {
-                bail!("omaco solve failed: {}", String::from_utf8_lossy(&o.stderr));
-            }
-            let err = String::from_utf8_lossy(&o.stderr);
-            let ms = err
-                .lines()
-                .find_map(|l| l.trim().strip_prefix("search"))
-                .context("a --timings search phase")?
-                .trim()
-                .parse::<f64>()?;
-            v.push(ms);
+    let search = |threads: &str, seed: usize| -> Result<f64> {
+        let o = std::process::Command::new(&omaco)
+            .args([
+                "solve",
+                "paper-complete-10",
+                "--threads",
+                threads,
+                "--quiet",
+            ])
+            .args(["--seed", &seed.to_string(), "--timings", "--out"])
+            .arg(&out)
+            .output()?;
+        if !o.status.success() {
+            bail!("omaco solve failed: {}", String::from_utf8_lossy(&o.stderr));
         }
-        v.sort_by(f64::total_cmp);
-        Ok(v)
+        let err = String::from_utf8_lossy(&o.stderr);
+        let ms = err
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("search"))
+            .context("a --timings search phase")?
+            .trim()
+            .parse::<f64>()?;
+        Ok(ms)
     };
-    let (s1, s2) = (search("1")?, search("2")?);
+    // One and two threads interleaved, seed by seed, as in process.
+    let (mut s1, mut s2) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
+    for seed in 1..=reps {
+        s1.push(search("1", seed)?);
+        s2.push(search("2", seed)?);
+    }
+    s1.sort_by(f64::total_cmp);
+    s2.sort_by(f64::total_cmp);
     let _ = std::fs::remove_dir_all(&dir);
     let (m1, m2) = (median(&s1), median(&s2));
     rows.push(Row {
