@@ -1379,6 +1379,30 @@ struct Pass<'a> {
     edges_clear: bool,
 }
 
+/// Calls `$pass(terms, score)` with the terms of a [`Linear`] table and its score at step
+/// `now` (c the step seconds): the expression of the policy's `score`, term for term (the
+/// same bits), written once for both passes; a macro, as each arm's closure has its own
+/// type.
+macro_rules! per_linear {
+    ($lin:expr, $now:expr, $c:expr, |$terms:ident, $score:ident| $pass:expr) => {
+        match $lin {
+            Linear::PairWr(p) => {
+                let ($terms, $score) = (p.iter(), |&[w, r]: &[f64; 2], last: f64| {
+                    w * (($now - last) * $c + r)
+                });
+                $pass
+            }
+            Linear::PairW(p) => {
+                let ($terms, $score) = (p.iter(), |&[w, _]: &[f64; 2], _: f64| w);
+                $pass
+            }
+            Linear::W(w) => {
+                let ($terms, $score) = (w.iter(), |w: &f64, _: f64| *w);
+                $pass
+            }
+        }
+    };
+}
 impl Pass<'_> {
     /// Candidate `l`'s flags (taboo, lock, UNCHECKED), and its node's last visit.
     #[inline(always)]
@@ -1414,14 +1438,7 @@ impl Pass<'_> {
     /// `now` (c the step seconds), in one place for every caller: the same bits.
     #[inline(always)]
     fn linear(&self, out: PassOut<'_>, lin: Linear<'_>, now: f64, c: f64) -> (usize, bool) {
-        match lin {
-            // The expression of the policy's `score`, term for term: the same bits.
-            Linear::PairWr(p) => {
-                self.scored(out, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
-            }
-            Linear::PairW(p) => self.scored(out, p.iter(), |&[w, _], _| w),
-            Linear::W(w) => self.scored(out, w.iter(), |w, _| *w),
-        }
+        per_linear!(lin, now, c, |terms, score| self.scored(out, terms, score))
     }
 
     /// [`Pass::masked`] with the scores of a policy's per-arc tables, as [`Pass::linear`].
@@ -1433,13 +1450,8 @@ impl Pass<'_> {
         now: f64,
         c: f64,
     ) -> (f64, usize, bool) {
-        match lin {
-            Linear::PairWr(p) => {
-                self.masked(masked, p.iter(), |&[w, r], last| w * ((now - last) * c + r))
-            }
-            Linear::PairW(p) => self.masked(masked, p.iter(), |&[w, _], _| w),
-            Linear::W(w) => self.masked(masked, w.iter(), |w, _| *w),
-        }
+        per_linear!(lin, now, c, |terms, score| self
+            .masked(masked, terms, score))
     }
 
     /// The usual decision's pass, under the lock and without flags: every candidate's
