@@ -124,7 +124,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     // run pays the page faults of its buffers.
     one.install(|| planner.plan(&problem, 1, &mut Silent).unwrap());
     two.install(|| planner.plan(&problem, 1, &mut Silent).unwrap());
-    // One and two threads interleaved, seed by seed (a run is about 20 ms: many are cheap).
+    // One and two threads interleaved, seed by seed (a run takes tens of milliseconds: many are cheap).
     let (t1, t2) = time_ms_pair(
         table1_reps,
         |i| {

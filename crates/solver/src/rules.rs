@@ -196,8 +196,9 @@ impl Linear<'_> {
         }
     }
 
-    /// Hints the cache lines of the table (its first and last entry: a node's row spans
-    /// one or two lines).
+    /// Hints the cache lines of the table's first and last entry: every line of a row of
+    /// up to 64 bytes (four pairs, eight weights; most rows of a geometric site), the
+    /// ends of a longer one.
     #[inline(always)]
     fn prefetch(&self) {
         match self {
@@ -265,7 +266,7 @@ const MAX_REPAIRS: usize = 64;
 /// ([`Builder::prefetch_rows`]): 16,384 arcs are 512 KiB of hops and of the colony's
 /// pairs (16 bytes an arc each), the second-level cache of the smaller machines of its
 /// kind. Measured (`examples/constructions`, interleaved): 10,000 nodes (37,000 arcs)
-/// about 6% faster a decision, 1,000 nodes (3,700 arcs) 1 to 2% slower.
+/// 3 to 6% faster a decision, 1,000 nodes (3,700 arcs) 1 to 2% slower.
 pub const PREFETCH_FROM_ARCS: usize = 16_384;
 
 /// How a decision is taken.
@@ -820,7 +821,7 @@ impl Builder {
                     self.fleet[m].edge = NONE;
                 }
                 if self.prefetch {
-                    self.prefetch_rows(problem, policy, m);
+                    self.prefetch_rows(problem, policy, m, j);
                 }
             }
             if k0 as usize + 1 >= self.reach {
@@ -839,15 +840,14 @@ impl Builder {
         self.evaluator.finish(inst)
     }
 
-    /// Hints the rows that the decision of UAV `m` at its node reads first, its hops and
+    /// Hints the rows that the decision of UAV `m` at node `i` reads first, its hops and
     /// the policy's per-arc table, at its arrival: the step's other arrivals and the
     /// decisions before its own then run while they come. On a large site each is a miss
     /// of the first two levels (`docs/performance.md`, round ten); on a small one they are
     /// in cache and the hints cost more than they save.
     #[inline(always)]
-    fn prefetch_rows<P: Policy + ?Sized>(&self, problem: &Problem, policy: &P, m: usize) {
+    fn prefetch_rows<P: Policy + ?Sized>(&self, problem: &Problem, policy: &P, m: usize, i: u32) {
         let graph = &problem.graph;
-        let i = self.fleet[m].target;
         let base = graph.arc_offset(i);
         let len = graph.arcs(i).len();
         if len > 0 {
@@ -2036,6 +2036,24 @@ mod record_tests {
         }
     }
 
+    /// A weight per arc, scored in the builder's pass ([`super::Linear::W`]).
+    struct Table(Vec<f64>);
+
+    impl super::Policy for Table {
+        fn score(
+            &mut self,
+            _: &super::Decision<'_>,
+            arc_index: usize,
+            _: &omaco_graph::Arc,
+        ) -> f64 {
+            self.0[arc_index]
+        }
+
+        fn linear(&self, _: usize, base: usize, len: usize) -> Option<super::Linear<'_>> {
+            Some(super::Linear::W(&self.0[base..base + len]))
+        }
+    }
+
     /// The edges of every move of the last construction, from its log.
     fn flown_edges(b: &Builder, problem: &omaco_model::Problem) -> Vec<(u32, u32)> {
         let mut at: Vec<u32> = problem.instance.starts.clone();
@@ -2047,6 +2065,32 @@ mod record_tests {
                 (l.uav, a.edge)
             })
             .collect()
+    }
+
+    /// The hints of large sites (`prefetch`) read nothing back: the same construction
+    /// with them forced on a small site, where they never run otherwise.
+    #[test]
+    fn prefetch_hints_leave_the_construction_as_it_is() {
+        let problem = Scenario::builtin("paper-incomplete-15")
+            .unwrap()
+            .problem()
+            .unwrap();
+        let mut b = Builder::new(&problem);
+        assert!(!b.prefetch, "a small site is below the gate");
+        // Flat has no per-arc table; Table's row is hinted too.
+        let arcs = problem.graph.arc_count();
+        let mut table = Table((0..arcs).map(|a| 1.0 + (a % 7) as f64).collect());
+        let policies: [&mut dyn super::Policy; 2] = [&mut Flat, &mut table];
+        for policy in policies {
+            let mut logs = Vec::new();
+            for prefetch in [false, true] {
+                b.prefetch = prefetch;
+                b.build(&problem, &mut *policy, true, &mut rng::stream(7, 0, 0));
+                logs.push(b.log().to_vec());
+            }
+            assert!(!logs[0].is_empty());
+            assert_eq!(logs[0], logs[1]);
+        }
     }
 
     #[test]
