@@ -2036,6 +2036,13 @@ mod record_tests {
         }
     }
 
+    fn incomplete15() -> omaco_model::Problem {
+        Scenario::builtin("paper-incomplete-15")
+            .unwrap()
+            .problem()
+            .unwrap()
+    }
+
     /// A weight per arc, scored in the builder's pass ([`super::Linear::W`]).
     struct Table(Vec<f64>);
 
@@ -2071,10 +2078,7 @@ mod record_tests {
     /// with them forced on a small site, where they never run otherwise.
     #[test]
     fn prefetch_hints_leave_the_construction_as_it_is() {
-        let problem = Scenario::builtin("paper-incomplete-15")
-            .unwrap()
-            .problem()
-            .unwrap();
+        let problem = incomplete15();
         let mut b = Builder::new(&problem);
         assert!(!b.prefetch, "a small site is below the gate");
         // Flat has no per-arc table; Table's row is hinted too.
@@ -2095,10 +2099,7 @@ mod record_tests {
 
     #[test]
     fn moves_are_recorded_as_asked() {
-        let problem = Scenario::builtin("paper-incomplete-15")
-            .unwrap()
-            .problem()
-            .unwrap();
+        let problem = incomplete15();
         let mut b = Builder::new(&problem);
         for record in [Moves::All, Moves::Edges, Moves::Nothing] {
             b.record_moves(&problem, record);
