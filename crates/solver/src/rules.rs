@@ -891,23 +891,20 @@ impl Builder {
         let pass = pass!(self, base, len, prev, 2 | PENDING, edges_clear);
         let c = problem.instance.step_seconds;
         let now = k0 as f64;
-        let masked = &mut self.scores[..len];
-        let (total, last_free, listed_any) = pass.linear_masked(masked, lin, now, c);
+        let totals = &mut self.scores[..len];
+        let (total, last_free, listed_any) = pass.linear_masked::<true>(totals, lin, now, c);
         // No free candidate leaves the total 0: not the usual case either.
         if listed_any || !(total > 0.0 && total <= f64::MAX) {
             return false;
         }
-        // `decide`'s roulette, draw for draw, over every candidate with 0 for those not
-        // free: r - 0 is r, so r takes the same values at the free ones, and the count of
-        // steps that leave it >= 0 is the index of the first free one that takes it below
-        // (the last free one when rounding leaves r >= 0 to the end). One trip count, the
-        // pass's: a loop over the free ones ends at a count the predictor cannot know.
-        let mut r = rng.random::<f64>() * total;
-        let mut j = 0;
-        for &sc in masked.iter() {
-            r -= sc;
-            j += (r >= 0.0) as usize;
-        }
+        let r = rng.random::<f64>() * total;
+        // `decide`'s roulette, draw for draw, read off the running totals where they leave
+        // no doubt, else run (the scores again, from the same pass).
+        let j = prefix_pick(totals, r, total).unwrap_or_else(|| {
+            let masked = &mut self.free_score[..len];
+            pass.linear_masked::<false>(masked, lin, now, c);
+            roulette_masked(masked, r)
+        });
         let pick = if j < len { j } else { last_free };
         let previous = (f.prev != NONE).then_some(f.prev);
         self.commit(problem, policy, m, k0, (i, previous), (pick, false));
@@ -1443,7 +1440,7 @@ impl Pass<'_> {
 
     /// [`Pass::masked`] with the scores of a policy's per-arc tables, as [`Pass::linear`].
     #[inline(always)]
-    fn linear_masked(
+    fn linear_masked<const TOTALS: bool>(
         &self,
         masked: &mut [f64],
         lin: Linear<'_>,
@@ -1451,16 +1448,17 @@ impl Pass<'_> {
         c: f64,
     ) -> (f64, usize, bool) {
         per_linear!(lin, now, c, |terms, score| self
-            .masked(masked, terms, score))
+            .masked::<TOTALS, _, _>(masked, terms, score))
     }
 
     /// The usual decision's pass, under the lock and without flags: every candidate's
-    /// score into `masked` if it is free (negative counted as 0), else 0, in arc order;
-    /// returns the total of the free scores (summed in arc order: adding 0 leaves the sum
-    /// as a sum of the free ones alone would be, bit for bit), the last free candidate
-    /// (0: none), and whether any candidate is UNCHECKED, as [`Pass::scored`] finds them.
+    /// score if it is free (negative counted as 0), else 0, in arc order, into `masked`,
+    /// or with `TOTALS` the running total after it (for [`prefix_pick`]); returns the
+    /// total of the free scores (summed in arc order: adding 0 leaves the sum as a sum of
+    /// the free ones alone would be, bit for bit), the last free candidate (0: none), and
+    /// whether any candidate is UNCHECKED, as [`Pass::scored`] finds them.
     #[inline(always)]
-    fn masked<T, F: Fn(T, f64) -> f64>(
+    fn masked<const TOTALS: bool, T, F: Fn(T, f64) -> f64>(
         &self,
         masked: &mut [f64],
         terms: impl Iterator<Item = T>,
@@ -1478,8 +1476,8 @@ impl Pass<'_> {
                 // coin toss here. Exact for a free one; 0 (or NaN from an infinite score,
                 // which the caller's check of the total sends to `decide`) for the others.
                 let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
-                *out = sc;
                 total += sc;
+                *out = if TOTALS { total } else { sc };
                 last_free = if free { l } else { last_free };
             }
             return (total, last_free, listed);
@@ -1491,8 +1489,8 @@ impl Pass<'_> {
             let free = !meets & (a.to != self.prev);
             // Times 1 or 0, as above.
             let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
-            *out = sc;
             total += sc;
+            *out = if TOTALS { total } else { sc };
             last_free = if free { l } else { last_free };
         }
         (total, last_free, listed)
@@ -1561,6 +1559,54 @@ impl Pass<'_> {
         (count, listed)
     }
 }
+
+/// `decide`'s roulette over every candidate, with 0 for those not free: r - 0 is r, so r
+/// takes the same values at the free ones, and the count of steps that leave it >= 0 is
+/// the index of the first free one that takes it below (`len`, for the caller's last free
+/// one, when rounding leaves r >= 0 to the end). One trip count, the pass's: a loop over
+/// the free ones ends at a count the predictor cannot know.
+#[inline(always)]
+fn roulette_masked(masked: &[f64], mut r: f64) -> usize {
+    let mut j = 0;
+    for &sc in masked {
+        r -= sc;
+        j += (r >= 0.0) as usize;
+    }
+    j
+}
+
+/// [`roulette_masked`]'s count, from the running totals of the same scores (`totals`,
+/// summed in arc order from 0, `total` the last), where the totals decide it; `None`
+/// where a total lies too near r (then only the chain itself tells).
+///
+/// Why: the roulette subtracts the scores one after the other from r, a chain of
+/// dependent subtractions each decision waits for; the totals' comparisons with r do not
+/// depend on each other. They may disagree with the chain only by rounding: after i + 1
+/// steps the chain holds r - S_i within (i + 1) u T and the running total is S_i within
+/// i u T (S_i the exact sum, T the total, u = 2^-53; every value the two meet is at most
+/// about T), so a total further than 4 L u T from r (L candidates) is on the side of r
+/// the chain's value is. The totals never fall, so those on either side of r are a prefix
+/// and the rest, and only the two either side of r need the margin; it is taken as 8 L u
+/// T, twice that, for the rounding of the margin and of the differences. About one draw
+/// in 10^14 falls inside it.
+#[inline(always)]
+fn prefix_pick(totals: &[f64], r: f64, total: f64) -> Option<usize> {
+    let mut j = 0;
+    for &p in totals {
+        j += (p <= r) as usize;
+    }
+    let margin = total * (totals.len() as f64 * PICK_MARGIN);
+    let below = match j {
+        0 => f64::INFINITY,
+        _ => r - totals[j - 1],
+    };
+    let above = totals.get(j)? - r;
+    // A margin below the normal range would lose its relative precision.
+    (below > margin && above > margin && margin >= f64::MIN_POSITIVE).then_some(j)
+}
+
+/// 8 u = 2^-50, [`prefix_pick`]'s margin a candidate, as a fraction of the total.
+const PICK_MARGIN: f64 = 1.0 / (1u64 << 50) as f64;
 
 /// Every candidate's score into `scores`, non-negative, unless `every` says they are there
 /// already: for the rare paths that rank all candidates, not only the free ones.
@@ -2123,5 +2169,83 @@ mod record_tests {
                 assert_eq!(b.moves(), &want[..], "{record:?}, seed {seed}");
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod pick_tests {
+    use proptest::prelude::*;
+
+    use super::{prefix_pick, roulette_masked};
+
+    /// The running totals of `scores`, summed as the pass sums them.
+    fn totals(scores: &[f64]) -> Vec<f64> {
+        let mut t = 0.0;
+        scores
+            .iter()
+            .map(|&s| {
+                t += s;
+                t
+            })
+            .collect()
+    }
+
+    /// A score as a decision meets them: 0 for a candidate not free, else across many
+    /// scales, with ties.
+    fn score() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(0.0),
+            Just(1.0),
+            (1e-12f64..1e12),
+            (-300i32..300).prop_map(|e| 2f64.powi(e)),
+            (0.0f64..1.0).prop_map(|x| x * 1e-300),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4096))]
+        /// Wherever the totals decide, they pick what the chain of subtractions picks: for
+        /// a draw anywhere, and for draws on a total or a rounding step beside one, where
+        /// only the chain may decide.
+        #[test]
+        fn the_totals_pick_what_the_chain_picks(
+            scores in prop::collection::vec(score(), 1..12),
+            u in 0.0f64..1.0,
+            at in 0usize..12,
+            nudge in -12i32..=12,
+        ) {
+            // Some free candidate: a total above 0 (the scores are at most 10^12).
+            let scores: Vec<f64> = scores.iter().copied().chain([1e-9]).collect();
+            let t = totals(&scores);
+            let total = *t.last().unwrap();
+            // A few of the total's rounding steps from a total: where the two may disagree.
+            let near = t[at % t.len()] + nudge as f64 * total * 2f64.powi(-54);
+            for r in [u * total, near.clamp(0.0, total)] {
+                if let Some(j) = prefix_pick(&t, r, total) {
+                    prop_assert_eq!(j, roulette_masked(&scores, r), "r {} totals {:?}", r, t);
+                }
+            }
+        }
+    }
+
+    /// The totals decide almost every draw (else the shortcut would be a second chain),
+    /// and refuse one on a total.
+    #[test]
+    fn the_totals_decide_all_but_draws_at_a_total() {
+        let scores = [0.3, 0.0, 1.7, 2.2, 0.0, 0.9, 4.1, 0.25, 1.0];
+        let t = totals(&scores);
+        let total = t[t.len() - 1];
+        let mut decided = 0;
+        for k in 0..10_000 {
+            let r = (k as f64 + 0.5) / 10_000.0 * total;
+            if let Some(j) = prefix_pick(&t, r, total) {
+                assert_eq!(j, roulette_masked(&scores, r));
+                decided += 1;
+            }
+        }
+        assert_eq!(decided, 10_000);
+        assert_eq!(prefix_pick(&t, t[2], total), None);
+        assert_eq!(prefix_pick(&t, total, total), None);
+        assert_eq!(prefix_pick(&[1e-310], 5e-311, 1e-310), None);
     }
 }
