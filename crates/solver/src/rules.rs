@@ -325,6 +325,7 @@ macro_rules! pass {
             prev: $prev,
             lock_bits: $lock_bits,
             edges_clear: $edges_clear,
+            corridors: $b.corridors.any,
         }
     };
 }
@@ -1374,6 +1375,10 @@ struct Pass<'a> {
     lock_bits: u8,
     /// Nobody flies to the deciding UAV's node ([`Pass::scored`] reads no edge then).
     edges_clear: bool,
+    /// The site has a dead-end corridor: without one no arc is special (`Hop.open` is
+    /// NONE) and nobody holds a reservation, so the usual pass ([`Pass::masked`]) reads
+    /// neither.
+    corridors: bool,
 }
 
 /// Calls `$pass(terms, score)` with the terms of a [`Linear`] table and its score at step
@@ -1465,29 +1470,47 @@ impl Pass<'_> {
         score: F,
     ) -> (f64, usize, bool) {
         debug_assert!(self.lock_bits != 0);
-        let (mut total, mut last_free, mut listed) = (0.0, 0, false);
-        if self.edges_clear {
-            for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
-                let cell = &self.nodes[a.to as usize];
-                let meets = cell.head & cell.res & a.open != NONE;
-                listed |= meets & (cell.head == NONE);
-                let free = !meets & (a.to != self.prev);
-                // Times 1 or 0, not a select: LLVM makes a select (or a mask) a branch, a
-                // coin toss here. Exact for a free one; 0 (or NaN from an infinite score,
-                // which the caller's check of the total sends to `decide`) for the others.
-                let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
-                total += sc;
-                *out = if TOTALS { total } else { sc };
-                last_free = if free { l } else { last_free };
-            }
-            return (total, last_free, listed);
+        match (self.edges_clear, self.corridors) {
+            (true, false) => self.masked_as::<TOTALS, true, false, T, F>(masked, terms, score),
+            (true, true) => self.masked_as::<TOTALS, true, true, T, F>(masked, terms, score),
+            (false, false) => self.masked_as::<TOTALS, false, false, T, F>(masked, terms, score),
+            (false, true) => self.masked_as::<TOTALS, false, true, T, F>(masked, terms, score),
         }
+    }
+
+    /// [`Pass::masked`] for a pass that knows whether nobody flies to the deciding UAV's
+    /// node (`CLEAR`: no edge read, as in [`Pass::scored`]) and whether the site has a
+    /// corridor (without, neither `open` nor the reservations read: the AND of the heads
+    /// is the head alone, and with `CLEAR` no candidate is UNCHECKED).
+    #[inline(always)]
+    fn masked_as<
+        const TOTALS: bool,
+        const CLEAR: bool,
+        const CORRIDORS: bool,
+        T,
+        F: Fn(T, f64) -> f64,
+    >(
+        &self,
+        masked: &mut [f64],
+        terms: impl Iterator<Item = T>,
+        score: F,
+    ) -> (f64, usize, bool) {
+        let (mut total, mut last_free, mut listed) = (0.0, 0, false);
         for (((l, a), t), out) in self.hops.iter().enumerate().zip(terms).zip(masked) {
             let cell = &self.nodes[a.to as usize];
-            let meets = cell.head & cell.res & a.open & self.edge_head[a.edge as usize] != NONE;
+            let mut busy = cell.head;
+            if CORRIDORS {
+                busy &= cell.res & a.open;
+            }
+            if !CLEAR {
+                busy &= self.edge_head[a.edge as usize];
+            }
+            let meets = busy != NONE;
             listed |= meets & (cell.head == NONE);
             let free = !meets & (a.to != self.prev);
-            // Times 1 or 0, as above.
+            // Times 1 or 0, not a select: LLVM makes a select (or a mask) a branch, a coin
+            // toss here. Exact for a free one; 0 (or NaN from an infinite score, which the
+            // caller's check of the total sends to `decide`) for the others.
             let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
             total += sc;
             *out = if TOTALS { total } else { sc };
@@ -1832,6 +1855,8 @@ struct Corridors {
     round_trip: Vec<u32>,
     /// Per arc: it enters a corridor or reserves a return, so its check is never skipped.
     special: Vec<bool>,
+    /// Some arc is special: the site has a corridor.
+    any: bool,
 }
 
 impl Corridors {
@@ -1843,6 +1868,7 @@ impl Corridors {
             arc: vec![NONE; g.arc_count()],
             round_trip: vec![0; g.arc_count()],
             special: Vec::new(),
+            any: false,
         };
         let mut id = 0u32;
         for leaf in (0..n as u32).filter(|&v| g.arcs(v).len() == 1) {
@@ -1893,6 +1919,7 @@ impl Corridors {
             .zip(&c.round_trip)
             .map(|(&corridor, &trip)| corridor != NONE || trip > 0)
             .collect();
+        c.any = c.special.contains(&true);
         c
     }
 }
