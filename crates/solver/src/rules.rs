@@ -893,20 +893,21 @@ impl Builder {
         let c = problem.instance.step_seconds;
         let now = k0 as f64;
         let totals = &mut self.scores[..len];
-        let (total, last_free, listed_any) = pass.linear_masked::<true>(totals, lin, now, c);
+        let (total, _, listed_any) = pass.linear_masked::<true>(totals, lin, now, c);
         // No free candidate leaves the total 0: not the usual case either.
         if listed_any || !(total > 0.0 && total <= f64::MAX) {
             return false;
         }
         let r = rng.random::<f64>() * total;
         // `decide`'s roulette, draw for draw, read off the running totals where they leave
-        // no doubt, else run (the scores again, from the same pass).
-        let j = prefix_pick(totals, r, total).unwrap_or_else(|| {
+        // no doubt (always at a candidate: the pass need not find the last free one), else
+        // run (the scores again, from the same pass).
+        let pick = prefix_pick(totals, r, total).unwrap_or_else(|| {
             let masked = &mut self.free_score[..len];
-            pass.linear_masked::<false>(masked, lin, now, c);
-            roulette_masked(masked, r)
+            let (_, last_free, _) = pass.linear_masked::<false>(masked, lin, now, c);
+            let j = roulette_masked(masked, r);
+            if j < len { j } else { last_free }
         });
-        let pick = if j < len { j } else { last_free };
         let previous = (f.prev != NONE).then_some(f.prev);
         self.commit(problem, policy, m, k0, (i, previous), (pick, false));
         true
@@ -1514,6 +1515,7 @@ impl Pass<'_> {
             let sc = score(t, cell.last).max(0.0) * (free as u8 as f64);
             total += sc;
             *out = if TOTALS { total } else { sc };
+            // Unused with `TOTALS` ([`prefix_pick`] picks a candidate), and left out then.
             last_free = if free { l } else { last_free };
         }
         (total, last_free, listed)
@@ -1599,8 +1601,9 @@ fn roulette_masked(masked: &[f64], mut r: f64) -> usize {
 }
 
 /// [`roulette_masked`]'s count, from the running totals of the same scores (`totals`,
-/// summed in arc order from 0, `total` the last), where the totals decide it; `None`
-/// where a total lies too near r (then only the chain itself tells).
+/// summed in arc order from 0, `total` the last), where the totals decide it, and it is
+/// then a candidate (below `len`); `None` where a total lies too near r (then only the
+/// chain itself tells).
 ///
 /// Why: the roulette subtracts the scores one after the other from r, a chain of
 /// dependent subtractions each decision waits for; the totals' comparisons with r do not
