@@ -459,6 +459,9 @@ pub struct Builder {
     /// on a large site the stamps are a cache miss per decision, the bits stay in cache).
     record: Moves,
     moves: Vec<(u32, u32)>,
+    /// With `Moves::Edges`, the edges used so far: `moves` holds a slot for every edge and
+    /// one more.
+    first_uses: usize,
     seen: Vec<u64>,
     /// Metres flown per UAV, kept only where asked (`track_flown`: a deposit by path
     /// length); the lengths are a read per decision that nothing else needs.
@@ -543,6 +546,7 @@ impl Builder {
             candidates: Vec::with_capacity(max_degree),
             record: Moves::Nothing,
             moves: Vec::new(),
+            first_uses: 0,
             seen: Vec::new(),
             flown: vec![0.0; m],
             track_flown: false,
@@ -578,7 +582,10 @@ impl Builder {
     /// edge of G) of every move in decision order, or (0, edge) of every edge it used, in
     /// the order of first use; nothing unless asked.
     pub fn moves(&self) -> &[(u32, u32)] {
-        &self.moves
+        match self.record {
+            Moves::Edges => &self.moves[..self.first_uses],
+            Moves::Nothing | Moves::All => &self.moves,
+        }
     }
 
     /// Records the moves of every construction from now on as `record` says: the deposit
@@ -589,8 +596,11 @@ impl Builder {
         match record {
             Moves::Nothing => {}
             Moves::Edges => {
-                self.seen = vec![0; problem.graph.edges().len().div_ceil(64)];
-                self.moves.reserve(problem.graph.edges().len());
+                let edges = problem.graph.edges().len();
+                self.seen = vec![0; edges.div_ceil(64)];
+                // Every edge once, and the slot a move along a used one writes.
+                self.moves = vec![(0, 0); edges + 1];
+                self.first_uses = 0;
             }
             Moves::All => self.moves.reserve(k * self.uavs / 2 + 16),
         }
@@ -758,7 +768,10 @@ impl Builder {
         self.evaluator.reset_for(inst);
         self.edge_head.fill(NONE);
         self.nodes.fill(NodeCell::EMPTY);
-        self.moves.clear();
+        if self.record != Moves::Edges {
+            self.moves.clear();
+        }
+        self.first_uses = 0;
         self.seen.fill(0);
         self.flown.fill(0.0);
         self.stats = BuildStats::default();
@@ -1299,12 +1312,14 @@ impl Builder {
         match self.record {
             Moves::Nothing => {}
             Moves::Edges => {
+                // Written always, kept by advancing the count: whether an edge is used for
+                // the first time is a coin toss the predictor loses as a branch.
                 let (word, bit) = (h.edge as usize / 64, 1u64 << (h.edge % 64));
                 let seen = &mut self.seen[word];
-                if *seen & bit == 0 {
-                    *seen |= bit;
-                    moves.push((0, h.edge));
-                }
+                let first = *seen & bit == 0;
+                *seen |= bit;
+                moves[self.first_uses] = (0, h.edge);
+                self.first_uses += first as usize;
             }
             Moves::All => moves.push((m as u32, h.edge)),
         }
