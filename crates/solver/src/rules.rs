@@ -537,7 +537,7 @@ impl Builder {
             nodes: vec![NodeCell::EMPTY; n],
             hops,
             corridors,
-            scores: vec![0.0; max_degree],
+            scores: vec![0.0; max_degree + 1],
             flags: vec![0; max_degree],
             conflicts: vec![0; max_degree],
             free_local: vec![0; max_degree],
@@ -905,8 +905,10 @@ impl Builder {
         let pass = pass!(self, base, len, prev, 2 | PENDING, edges_clear);
         let c = problem.instance.step_seconds;
         let now = k0 as f64;
-        let totals = &mut self.scores[..len];
-        let (total, _, listed_any) = pass.linear_masked::<true>(totals, lin, now, c);
+        // The totals after a floor, for `prefix_pick`.
+        let floored = &mut self.scores[..len + 1];
+        floored[0] = f64::NEG_INFINITY;
+        let (total, _, listed_any) = pass.linear_masked::<true>(&mut floored[1..], lin, now, c);
         // No free candidate leaves the total 0: not the usual case either.
         if listed_any || !(total > 0.0 && total <= f64::MAX) {
             return false;
@@ -915,7 +917,7 @@ impl Builder {
         // `decide`'s roulette, draw for draw, read off the running totals where they leave
         // no doubt (always at a candidate: the pass need not find the last free one), else
         // run (the scores again, from the same pass).
-        let pick = prefix_pick(totals, r, total).unwrap_or_else(|| {
+        let pick = prefix_pick(floored, r, total).unwrap_or_else(|| {
             let masked = &mut self.free_score[..len];
             let (_, last_free, _) = pass.linear_masked::<false>(masked, lin, now, c);
             let j = roulette_masked(masked, r);
@@ -1631,17 +1633,19 @@ fn roulette_masked(masked: &[f64], mut r: f64) -> usize {
 /// T, twice that, for the rounding of the margin and of the differences. About one draw
 /// in 10^14 falls inside it.
 #[inline(always)]
-fn prefix_pick(totals: &[f64], r: f64, total: f64) -> Option<usize> {
+///
+/// `floored` holds a floor first, -inf, then the totals: the total below r is then read
+/// without a branch on whether there is one (r falls below the first total about one
+/// decision in eight on the paper's site, at random: a branch the predictor loses).
+fn prefix_pick(floored: &[f64], r: f64, total: f64) -> Option<usize> {
+    let totals = floored.get(1..)?;
     let mut j = 0;
     for &p in totals {
         j += (p <= r) as usize;
     }
     let margin = total * (totals.len() as f64 * PICK_MARGIN);
-    let below = match j {
-        0 => f64::INFINITY,
-        _ => r - totals[j - 1],
-    };
-    let above = totals.get(j)? - r;
+    let below = r - floored[j];
+    let above = floored.get(j + 1)? - r;
     // A margin below the normal range would lose its relative precision.
     (below > margin && above > margin && margin >= f64::MIN_POSITIVE).then_some(j)
 }
@@ -2223,15 +2227,16 @@ mod pick_tests {
 
     use super::{prefix_pick, roulette_masked};
 
-    /// The running totals of `scores`, summed as the pass sums them.
+    /// The running totals of `scores`, summed as the pass sums them, after the floor
+    /// `prefix_pick` reads first.
     fn totals(scores: &[f64]) -> Vec<f64> {
         let mut t = 0.0;
-        scores
-            .iter()
-            .map(|&s| {
+        [f64::NEG_INFINITY]
+            .into_iter()
+            .chain(scores.iter().map(|&s| {
                 t += s;
                 t
-            })
+            }))
             .collect()
     }
 
@@ -2264,7 +2269,7 @@ mod pick_tests {
             let t = totals(&scores);
             let total = *t.last().unwrap();
             // A few of the total's rounding steps from a total: where the two may disagree.
-            let near = t[at % t.len()] + nudge as f64 * total * 2f64.powi(-54);
+            let near = t[1 + at % (t.len() - 1)] + nudge as f64 * total * 2f64.powi(-54);
             for r in [u * total, near.clamp(0.0, total)] {
                 if let Some(j) = prefix_pick(&t, r, total) {
                     prop_assert_eq!(j, roulette_masked(&scores, r), "r {} totals {:?}", r, t);
@@ -2289,8 +2294,12 @@ mod pick_tests {
             }
         }
         assert_eq!(decided, 10_000);
-        assert_eq!(prefix_pick(&t, t[2], total), None);
+        assert_eq!(prefix_pick(&t, t[3], total), None);
         assert_eq!(prefix_pick(&t, total, total), None);
-        assert_eq!(prefix_pick(&[1e-310], 5e-311, 1e-310), None);
+        assert_eq!(
+            prefix_pick(&[f64::NEG_INFINITY, 1e-310], 5e-311, 1e-310),
+            None
+        );
+        assert_eq!(prefix_pick(&[f64::NEG_INFINITY], 0.0, 1.0), None);
     }
 }
