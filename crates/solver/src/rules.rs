@@ -806,11 +806,15 @@ impl Builder {
             // pass without a branch per UAV: an earlier step than the least so far starts
             // the list again, the same step extends it (into a slice: a store through the
             // Vec would reload its pointer).
+            // The first of them is kept in a register too (`first`): the arrival reads it
+            // then without waiting for the list's store.
             let mut k0 = u32::MAX;
             let mut n = 0;
+            let mut first = 0;
             let due = &mut self.due[..];
             for (m, &a) in self.arrive.iter().enumerate() {
                 n = if a < k0 { 0 } else { n };
+                first = if a < k0 { m } else { first };
                 due[n] = m as u32;
                 n += (a <= k0) as usize;
                 k0 = k0.min(a);
@@ -820,7 +824,7 @@ impl Builder {
             }
             // Arrivals first, so that every decision of this step sees every visit of it.
             for d in 0..n {
-                let m = self.due[d] as usize;
+                let m = if d == 0 { first } else { self.due[d] as usize };
                 let j = self.fleet[m].target;
                 self.evaluator.visit(j, k0);
                 self.nodes[j as usize].last = k0 as f64;
@@ -842,7 +846,7 @@ impl Builder {
                 break;
             }
             for d in 0..n {
-                let m = self.due[d] as usize;
+                let m = if d == 0 { first } else { self.due[d] as usize };
                 if !(plain && self.decide_usual(problem, policy, rng, m, k0)) {
                     self.decide(problem, policy, exclusion, rng, m, k0);
                 }
