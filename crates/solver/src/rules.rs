@@ -1634,13 +1634,14 @@ fn roulette_masked(masked: &[f64], mut r: f64) -> usize {
 /// about T), so a total further than 4 L u T from r (L candidates) is on the side of r
 /// the chain's value is. The totals never fall, so those on either side of r are a prefix
 /// and the rest, and only the two either side of r need the margin; it is taken as 8 L u
-/// T, twice that, for the rounding of the margin and of the differences. About one draw
-/// in 10^14 falls inside it.
-#[inline(always)]
+/// T, twice that, for the rounding of the margin and of the differences: a draw falls
+/// inside it with a chance of about 16 L u (2 10^-14 for nine candidates; estimated, not
+/// counted).
 ///
 /// `floored` holds a floor first, -inf, then the totals: the total below r is then read
 /// without a branch on whether there is one (r falls below the first total about one
 /// decision in eight on the paper's site, at random: a branch the predictor loses).
+#[inline(always)]
 fn prefix_pick(floored: &[f64], r: f64, total: f64) -> Option<usize> {
     let totals = floored.get(1..)?;
     let mut j = 0;
@@ -2268,7 +2269,7 @@ mod pick_tests {
             at in 0usize..12,
             nudge in -12i32..=12,
         ) {
-            // Some free candidate: a total above 0 (the scores are at most 10^12).
+            // Some free candidate: a total above 0.
             let scores: Vec<f64> = scores.iter().copied().chain([1e-9]).collect();
             let t = totals(&scores);
             let total = *t.last().unwrap();
