@@ -428,8 +428,15 @@ pub struct Builder {
     first: Vec<u32>,
     /// Each UAV's flight, one record per UAV: a decision reads and writes most of it.
     fleet: Vec<Flight>,
-    /// Each UAV's arrival step at `target`, apart: the event loop scans it.
+    /// Each UAV's arrival step at `target`, apart: the event loop of a small fleet scans
+    /// it, and the traffic checks read it.
     arrive: Vec<u32>,
+    /// A fleet of [`CALENDAR_FROM_UAVS`] or more (`use_calendar`): the arrivals before the
+    /// horizon, by step ([`Calendar`]), which the event loop reads instead; sized for
+    /// flights of `longest` steps at most (the longest edge's).
+    calendar: Calendar,
+    use_calendar: bool,
+    longest: u32,
     /// The UAVs arriving at the current event, in index order.
     due: Vec<u32>,
     /// Intrusive lists: UAVs flying each edge (the lists of UAVs flying to each task node
@@ -532,6 +539,13 @@ impl Builder {
             first: vec![0; m],
             fleet: vec![Flight::default(); m],
             arrive: vec![0; m],
+            calendar: if m >= CALENDAR_FROM_UAVS {
+                Calendar::new(m, k, max_segments)
+            } else {
+                Calendar::new(0, 0, 0)
+            },
+            use_calendar: m >= CALENDAR_FROM_UAVS,
+            longest: max_segments,
             due: vec![0; m],
             edge_head: vec![NONE; problem.graph.edges().len()],
             nodes: vec![NodeCell::EMPTY; n],
@@ -566,6 +580,22 @@ impl Builder {
             home: Home::new(problem),
             prefetch: problem.graph.arc_count() >= PREFETCH_FROM_ARCS,
         }
+    }
+
+    /// Whether the event loop reads the arrivals off a calendar (true from
+    /// [`CALENDAR_FROM_UAVS`] UAVs) or scans them; both take the same events in the same
+    /// order, so the constructions are the same. For tests and benches, which set it
+    /// either way on any site.
+    pub fn event_calendar(&self) -> bool {
+        self.use_calendar
+    }
+
+    /// Sets [`Builder::event_calendar`].
+    pub fn set_event_calendar(&mut self, on: bool) {
+        if on && self.calendar.per_step != self.uavs.div_ceil(64) {
+            self.calendar = Calendar::new(self.uavs, self.horizon, self.longest);
+        }
+        self.use_calendar = on;
     }
 
     /// Path of UAV `m` of the last construction.
@@ -800,28 +830,50 @@ impl Builder {
         // explored or bound for home, under the lock.
         let plain =
             exclusion && self.replay.is_empty() && self.explore_until == 0 && self.home.is_none();
-        // Event-driven: only steps at which some UAV arrives at a task node matter.
+        if self.use_calendar {
+            self.events::<true, P>(problem, policy, exclusion, plain, rng);
+        } else {
+            self.events::<false, P>(problem, policy, exclusion, plain, rng);
+        }
+        self.stats.uncovered = (0..inst.task_count)
+            .filter(|&i| self.evaluator.visits(i) == 0)
+            .count();
+        self.evaluator.finish(inst)
+    }
+
+    /// The event loop of [`Builder::construct`], with the arrivals read off the calendar
+    /// (`CALENDAR`) or scanned ([`next_arrival`]): one loop, compiled for each.
+    #[inline(always)]
+    fn events<const CALENDAR: bool, P: Policy + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        policy: &mut P,
+        exclusion: bool,
+        plain: bool,
+        rng: &mut Rng,
+    ) {
+        let k = self.horizon;
+        if CALENDAR {
+            self.calendar.clear();
+            for (m, &at) in self.arrive.iter().enumerate() {
+                self.calendar.schedule(m, at);
+            }
+        }
+        // Event-driven: only steps at which some UAV arrives at a task node matter, each
+        // with the UAVs arriving then in index order (in `due`), the first of them kept in
+        // a register too (`first`): the arrival reads it then without waiting for the
+        // list's store.
+        let mut step = 0;
         loop {
-            // The next arrival step and the UAVs arriving then, in index order, in one
-            // pass without a branch per UAV: an earlier step than the least so far starts
-            // the list again, the same step extends it (into a slice: a store through the
-            // Vec would reload its pointer).
-            // The first of them is kept in a register too (`first`): the arrival reads it
-            // then without waiting for the list's store.
-            let mut k0 = u32::MAX;
-            let mut n = 0;
-            let mut first = 0;
-            let due = &mut self.due[..];
-            for (m, &a) in self.arrive.iter().enumerate() {
-                n = if a < k0 { 0 } else { n };
-                first = if a < k0 { m } else { first };
-                due[n] = m as u32;
-                n += (a <= k0) as usize;
-                k0 = k0.min(a);
-            }
-            if k0 as usize >= k {
+            let event = if CALENDAR {
+                self.calendar.next(&mut step, &mut self.due)
+            } else {
+                next_arrival(&self.arrive, &mut self.due, k)
+            };
+            let Some((k0, n, first)) = event else {
                 break;
-            }
+            };
+            debug_assert!((k0 as usize) < k);
             // Arrivals first, so that every decision of this step sees every visit of it.
             for d in 0..n {
                 let m = if d == 0 { first } else { self.due[d] as usize };
@@ -850,12 +902,12 @@ impl Builder {
                 if !(plain && self.decide_usual(problem, policy, rng, m, k0)) {
                     self.decide(problem, policy, exclusion, rng, m, k0);
                 }
+                // Every decision commits a move, which sets the arrival.
+                if CALENDAR {
+                    self.calendar.schedule(m, self.arrive[m]);
+                }
             }
         }
-        self.stats.uncovered = (0..inst.task_count)
-            .filter(|&i| self.evaluator.visits(i) == 0)
-            .count();
-        self.evaluator.finish(inst)
     }
 
     /// Hints the rows that the decision of UAV `m` at node `i` reads first, its hops and
@@ -921,15 +973,33 @@ impl Builder {
         // `decide`'s roulette, draw for draw, read off the running totals where they leave
         // no doubt (always at a candidate: the pass need not find the last free one), else
         // run (the scores again, from the same pass).
-        let pick = prefix_pick(floored, r, total).unwrap_or_else(|| {
-            let masked = &mut self.free_score[..len];
-            let (_, last_free, _) = pass.linear_masked::<false>(masked, lin, now, c);
-            let j = roulette_masked(masked, r);
-            if j < len { j } else { last_free }
-        });
+        let pick = match prefix_pick(floored, r, total) {
+            Some(j) => j,
+            None => self.chain_pick((base, len), (prev, edges_clear), lin, (now, c), r),
+        };
         let previous = (f.prev != NONE).then_some(f.prev);
         self.commit(problem, policy, m, k0, (i, previous), (pick, false));
         true
+    }
+
+    /// The usual decision's draw `r` where [`prefix_pick`] leaves it: the same pass again
+    /// for the scores, and `decide`'s chain of subtractions. Out of line, and cold: it comes
+    /// about twice in 10^14 draws, and inline it kept the pass's fields in memory.
+    #[cold]
+    #[inline(never)]
+    fn chain_pick(
+        &mut self,
+        (base, len): (usize, usize),
+        (prev, edges_clear): (u32, bool),
+        lin: Linear<'_>,
+        (now, c): (f64, f64),
+        r: f64,
+    ) -> usize {
+        let pass = pass!(self, base, len, prev, 2 | PENDING, edges_clear);
+        let masked = &mut self.free_score[..len];
+        let (_, last_free, _) = pass.linear_masked::<false>(masked, lin, now, c);
+        let j = roulette_masked(masked, r);
+        if j < len { j } else { last_free }
     }
 
     #[inline(never)]
@@ -1963,6 +2033,133 @@ fn reserved(head: u32, fleet: &[Flight], step: u32, m: usize) -> u32 {
         o = f.res_next;
     }
     n
+}
+
+/// The fleets from which the event loop reads a [`Calendar`] rather than scanning every
+/// UAV's arrival per event: below it the scan, without a branch, is the cheaper (the
+/// paper's ten UAVs: 22.7 against 27.0 ms a Table 1 run), above it the calendar (fifty
+/// UAVs: 6 % a construction; `docs/performance.md`, round twelve).
+pub const CALENDAR_FROM_UAVS: usize = 32;
+
+/// The next event of a construction of horizon `k` from every UAV's arrival step: its
+/// step, the count of UAVs arriving then, written into `due` in index order, and the first
+/// of them; `None` when none comes before the horizon. One pass without a branch per UAV:
+/// an earlier step than the least so far starts the list again, the same step extends it.
+#[inline(always)]
+fn next_arrival(arrive: &[u32], due: &mut [u32], k: usize) -> Option<(u32, usize, usize)> {
+    let mut k0 = u32::MAX;
+    let mut n = 0;
+    let mut first = 0;
+    for (m, &a) in arrive.iter().enumerate() {
+        n = if a < k0 { 0 } else { n };
+        first = if a < k0 { m } else { first };
+        due[n] = m as u32;
+        n += (a <= k0) as usize;
+        k0 = k0.min(a);
+    }
+    ((k0 as usize) < k).then_some((k0, n, first))
+}
+
+/// The arrivals of a construction before its horizon, by step: a ring of `mask + 1` steps
+/// (64 at least) of `per_step` words, a bit per UAV, and a bit per step of the ring that
+/// has any (`steps`). The next event is the next step whose bit is set, found a word at a
+/// time, and its UAVs in index order are their bits in order. A flight lasts at most the
+/// longest edge's steps, fewer than the ring's, so no two steps pending share a slot.
+/// Against [`next_arrival`]'s scan of every UAV, O(fleet) an event, it costs O(due), plus a
+/// word of the ring per 64 steps.
+#[derive(Debug, Clone)]
+struct Calendar {
+    bits: Vec<u64>,
+    steps: Vec<u64>,
+    per_step: usize,
+    mask: usize,
+    horizon: usize,
+    /// Arrivals in the ring.
+    pending: usize,
+}
+
+impl Calendar {
+    /// For `uavs` UAVs, a horizon of `horizon` steps and flights of at most `longest`.
+    fn new(uavs: usize, horizon: usize, longest: u32) -> Self {
+        // More steps than any flight that ends before the horizon takes.
+        let steps = ((longest.max(1) as usize).min(horizon.max(1)) + 1)
+            .next_power_of_two()
+            .max(64);
+        let per_step = uavs.div_ceil(64);
+        Calendar {
+            bits: vec![0; steps * per_step],
+            steps: vec![0; steps / 64],
+            per_step,
+            mask: steps - 1,
+            horizon,
+            pending: 0,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.bits.fill(0);
+        self.steps.fill(0);
+        self.pending = 0;
+    }
+
+    /// UAV `m` arrives at step `at`: an event if before the horizon (past it none is
+    /// taken). At most one arrival a UAV is pending.
+    #[inline(always)]
+    fn schedule(&mut self, m: usize, at: u32) {
+        if (at as usize) < self.horizon {
+            let p = at as usize & self.mask;
+            let slot = p * self.per_step + m / 64;
+            debug_assert!(self.bits[slot] & (1 << (m % 64)) == 0);
+            self.bits[slot] |= 1 << (m % 64);
+            self.steps[p / 64] |= 1 << (p % 64);
+            self.pending += 1;
+        }
+    }
+
+    /// The next event at or after `step`: its step, the count of UAVs due then, written
+    /// into `due` in index order and taken out of the ring, and the first of them; `step`
+    /// left past it. `None` once nothing is pending.
+    #[inline(always)]
+    fn next(&mut self, step: &mut usize, due: &mut [u32]) -> Option<(u32, usize, usize)> {
+        if self.pending == 0 {
+            return None;
+        }
+        // The first step set at or after `step` in the ring's order, which is time order:
+        // every pending step lies within a ring's length after it.
+        // Bounded by the ring's words and one more (the first's bits before `from`): a ring
+        // that had lost its count would end the construction, not spin.
+        let from = *step & self.mask;
+        let mut p = from;
+        let mut words = self.steps.len() + 1;
+        loop {
+            let later = self.steps[p / 64] >> (p % 64);
+            if later != 0 {
+                p += later.trailing_zeros() as usize;
+                break;
+            }
+            words -= 1;
+            if words == 0 {
+                debug_assert!(false, "{} arrivals pending, none in the ring", self.pending);
+                return None;
+            }
+            p = ((p / 64 + 1) * 64) & self.mask;
+        }
+        self.steps[p / 64] &= !(1 << (p % 64));
+        let k0 = (*step + (p.wrapping_sub(from) & self.mask)) as u32;
+        *step = k0 as usize + 1;
+        let slot = p * self.per_step;
+        let mut n = 0;
+        for (w, word) in self.bits[slot..slot + self.per_step].iter_mut().enumerate() {
+            let mut bits = std::mem::take(word);
+            while bits != 0 {
+                due[n] = (w * 64) as u32 + bits.trailing_zeros();
+                n += 1;
+                bits &= bits - 1;
+            }
+        }
+        self.pending -= n;
+        Some((k0, n, due[0] as usize))
+    }
 }
 
 /// Removes UAV `m` from the list starting at `head`, linked by the field `next` of each
