@@ -8,10 +8,12 @@
 
 use omaco_graph::Arc;
 use omaco_model::{Problem, Scenario};
+use omaco_solver::replan;
 use omaco_solver::rules::{Builder, CALENDAR_FROM_UAVS, Decision, Linear, Policy};
-use omaco_solver::{replan, rng};
 use omaco_tests::{SplitMix64, config, scenario, scenario_and_walk};
 use proptest::prelude::*;
+
+mod common;
 
 /// Scores `w (f + r)` per arc, through the builder's fused pass (`linear`) or, unfused,
 /// through `score` (the general decision).
@@ -43,41 +45,36 @@ impl Policy for Weights {
 }
 
 /// Builds twice on each builder, one reading the calendar and one scanning, from the same
-/// streams; panics on the first difference. Returns the decisions of the last build.
+/// streams, with the fused and the unfused policy; panics on the first difference. Returns
+/// the decisions of the last build.
 fn same_both_ways(problem: &Problem, seed: u64, exclusion: bool) -> usize {
-    let mut builders = [Builder::new(problem), Builder::new(problem)];
-    builders[0].set_event_calendar(true);
-    builders[1].set_event_calendar(false);
-    let mut decisions = 0;
+    let mut calendar = Builder::new(problem);
+    let mut scan = Builder::new(problem);
+    calendar.set_event_calendar(true);
+    scan.set_event_calendar(false);
+    let arcs = problem.graph.arc_count();
     for fused in [true, false] {
-        let mut policy = Weights::new(problem.graph.arc_count(), seed, fused);
+        let (mut pa, mut pb) = (
+            Weights::new(arcs, seed, fused),
+            Weights::new(arcs, seed, fused),
+        );
         // Two constructions on each builder: the second reuses the first's calendar.
         for round in 0..2 {
-            let [a, b] = &mut builders;
-            let ca = a.build(
-                problem,
-                &mut policy,
-                exclusion,
-                &mut rng::stream(seed, round, 0),
-            );
-            let cb = b.build(
-                problem,
-                &mut policy,
-                exclusion,
-                &mut rng::stream(seed, round, 0),
-            );
             let what = format!(
                 "{}, seed {seed}, round {round}, exclusion {exclusion}, fused {fused}",
                 problem.instance.name
             );
-            assert_eq!(a.log(), b.log(), "{what}: the decisions differ");
-            assert_eq!(a.stats(), b.stats(), "{what}: the counts differ");
-            assert_eq!(ca.j.to_bits(), cb.j.to_bits(), "{what}: J differs");
-            assert_eq!(a.flat_paths(), b.flat_paths(), "{what}: the paths differ");
-            decisions = a.stats().decisions;
+            common::build_the_same(
+                problem,
+                (&mut calendar, &mut pa),
+                (&mut scan, &mut pb),
+                exclusion,
+                (seed, round),
+                &what,
+            );
         }
     }
-    decisions
+    calendar.stats().decisions
 }
 
 proptest! {

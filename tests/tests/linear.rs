@@ -8,10 +8,11 @@
 
 use omaco_graph::Arc;
 use omaco_model::{Problem, Scenario};
-use omaco_solver::rng;
 use omaco_solver::rules::{Builder, Decision, Linear, Policy};
 use omaco_tests::{SplitMix64, config, scenario};
 use proptest::prelude::*;
+
+mod common;
 
 /// Scores `w (f + r)` (greedy) or `w` per arc, from tables; `fused` says whether the
 /// builder is told so (`linear`) or asks `score`. The fused tables come as pairs `[w, r]`
@@ -94,27 +95,18 @@ fn same_both_ways(problem: &Problem, seed: u64, exclusion: bool, greedy: bool) {
     let mut b = Builder::new(problem);
     // Two constructions on each builder: the second reuses the first's buffers.
     for round in 0..2 {
-        let ca = a.build(
-            problem,
-            &mut fused,
-            exclusion,
-            &mut rng::stream(seed, round, 0),
-        );
-        let cb = b.build(
-            problem,
-            &mut plain,
-            exclusion,
-            &mut rng::stream(seed, round, 0),
-        );
         let what = format!(
             "{}, seed {seed}, round {round}, exclusion {exclusion}, greedy {greedy}",
             problem.instance.name
         );
-        assert_eq!(a.log(), b.log(), "{what}: the decisions differ");
-        assert_eq!(a.stats(), b.stats(), "{what}: the counts differ");
-        assert_eq!(ca.j.to_bits(), cb.j.to_bits(), "{what}: J differs");
-        assert_eq!(ca.j1.to_bits(), cb.j1.to_bits(), "{what}: J1 differs");
-        assert_eq!(a.flat_paths(), b.flat_paths(), "{what}: the paths differ");
+        common::build_the_same(
+            problem,
+            (&mut a, &mut fused),
+            (&mut b, &mut plain),
+            exclusion,
+            (seed, round),
+            &what,
+        );
     }
 }
 
