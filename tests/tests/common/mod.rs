@@ -1,12 +1,12 @@
 //! What the builder's integration tests share.
 
-use omaco_model::{Costs, Problem};
+use omaco_model::Problem;
 use omaco_solver::rng;
 use omaco_solver::rules::{Builder, Policy};
 
 /// Builds on `a` with `pa` and on `b` with `pb`, from the same stream (`seed`, `round`), and
-/// panics, naming `what`, unless the two constructions are the same
-/// ([`assert_same_construction`]).
+/// panics, naming `what`, unless the two constructions are the same: the same decisions,
+/// counts, costs to the bit and paths.
 pub fn build_the_same(
     problem: &Problem,
     (a, pa): (&mut Builder, &mut dyn Policy),
@@ -17,13 +17,6 @@ pub fn build_the_same(
 ) {
     let ca = a.build(problem, pa, exclusion, &mut rng::stream(seed, round, 0));
     let cb = b.build(problem, pb, exclusion, &mut rng::stream(seed, round, 0));
-    assert_same_construction((a, &ca), (b, &cb), what);
-}
-
-/// Panics, naming `what`, unless the last constructions of two builders are the same: the
-/// same decisions, counts, costs to the bit and paths.
-pub fn assert_same_construction(a: (&Builder, &Costs), b: (&Builder, &Costs), what: &str) {
-    let ((a, ca), (b, cb)) = (a, b);
     assert_eq!(a.log(), b.log(), "{what}: the decisions differ");
     assert_eq!(a.stats(), b.stats(), "{what}: the counts differ");
     assert_eq!(ca.j.to_bits(), cb.j.to_bits(), "{what}: J differs");
