@@ -2038,7 +2038,7 @@ fn reserved(head: u32, fleet: &[Flight], step: u32, m: usize) -> u32 {
 /// The fleets from which the event loop reads a [`Calendar`] rather than scanning every
 /// UAV's arrival per event: below it the scan, without a branch, is the cheaper (the
 /// paper's ten UAVs: 22.7 against 27.0 ms a Table 1 run), above it the calendar (fifty
-/// UAVs: a seventh fewer instructions a construction, and 7 to 8 % off a run on one
+/// UAVs: a seventh fewer instructions a construction, and 6 to 9 % off a run on one
 /// thread; `docs/performance.md`, round twelve).
 pub const CALENDAR_FROM_UAVS: usize = 32;
 
